@@ -1,0 +1,58 @@
+// The configuration of one ftsim run: every module's parameter struct under
+// its section key, loaded once from YAML (plus --set overrides), validated
+// once, then passed by const reference. Immutable after load; thread-safe to
+// read.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ftsim/base/params.h"
+
+namespace ftsim::rh_proc {
+
+/// The camera-model self-check (`ftsim camera check`), run on a real model.
+struct CameraCheckParams {
+  /// Camera model file in the JPL text format.
+  std::string model = "../shared/data/mars/NRB_701383954RAS_F0933408NCAM00200M1.cahvor";
+  double grid_step = 4.0;       ///< [px] spacing of the round-trip pixel grid, > 0
+  double max_roundtrip = 1e-6;  ///< [px] largest allowed project∘unproject error, > 0
+  double max_jacobian_rel =
+      1e-5;                  ///< largest allowed relative Jacobian error vs central differences
+  double probe_ahead = 3.0;  ///< [m] ground point this far ahead of the camera must image, > 0
+
+  template <class V>
+  void visit(V& v) {
+    v("model", model, "", "camera model file (JPL CAHV/CAHVOR/CAHVORE text)");
+    v("grid-step", grid_step, "px", "spacing of the round-trip pixel grid; > 0");
+    v("max-roundtrip", max_roundtrip, "px", "largest allowed project(unproject(x)) - x; > 0");
+    v("max-jacobian-rel", max_jacobian_rel, "",
+      "largest allowed relative error of the analytic Jacobian; > 0");
+    v("probe-ahead", probe_ahead, "m",
+      "a ground point this far ahead of the camera must image; > 0");
+  }
+  ParamCheck validate() const;
+};
+
+struct Config {
+  CameraCheckParams camera_check;
+
+  template <class V>
+  void visit(V& v) {
+    v.section("camera-check", camera_check, "camera-model self-check (ftsim camera check)");
+  }
+  /// The first violated constraint, with its full key path.
+  ParamCheck validate() const;
+};
+
+/// Loads and validates a configuration: compiled-in defaults, then the YAML
+/// file (if any), then each `section.key=value` override in order. Throws
+/// ftsim::ConfigError naming the source, key, value and expectation.
+Config loadConfig(const std::optional<std::string>& path,
+                  const std::vector<std::string>& overrides = {});
+
+/// The configuration as commented YAML (a valid input to loadConfig).
+std::string dumpConfig(const Config& config);
+
+}  // namespace ftsim::rh_proc

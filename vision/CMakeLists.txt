@@ -1,0 +1,10 @@
+# ftsim::vision — camera models and the JPL stereo pipeline. Knows nothing of
+# processes, sockets or faults.
+ftsim_library(vision
+  SOURCES
+    src/camera_model.cpp
+    src/camera_model_io.cpp
+    src/camera_model_check.cpp
+    src/rectify.cpp
+  PUBLIC_DEPS ftsim::base Eigen3::Eigen opencv_core
+  PRIVATE_DEPS opencv_imgproc)
