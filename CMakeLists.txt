@@ -32,6 +32,11 @@ add_subdirectory(base)
 add_subdirectory(vision)
 add_subdirectory(rh_proc)
 
+if(FTSIM_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
+
 if(FTSIM_BUILD_TESTS)
   find_package(GTest REQUIRED)
   enable_testing()

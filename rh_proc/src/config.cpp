@@ -33,9 +33,26 @@ ParamCheck CameraCheckParams::validate() const {
   });
 }
 
+namespace {
+// Validates each section of the Config with its own validate(), prefixing the
+// section key, so adding a section to Config::visit is all a module needs.
+struct SectionValidator {
+  ParamCheck first;
+  template <class T>
+  void operator()(const char*, T&, const char*, const char*) {}
+  template <class T>
+  void section(const char* key, T& sub, const char*) {
+    if (!first)
+      if (auto e = sub.validate()) first = e->within(key);
+  }
+};
+}  // namespace
+
 ParamCheck Config::validate() const {
-  if (auto e = camera_check.validate()) return e->within("camera-check");
-  return std::nullopt;
+  Config copy = *this;
+  SectionValidator v;
+  copy.visit(v);
+  return v.first;
 }
 
 namespace {

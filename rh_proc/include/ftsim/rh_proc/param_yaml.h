@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "ftsim/base/errors.h"
+#include "ftsim/base/json.h"
 #include "ftsim/base/params.h"
 
 namespace ftsim::rh_proc {
@@ -265,11 +266,10 @@ class YamlWriter {
   static std::string text(const T& v) {
     if constexpr (std::is_same_v<T, bool>) {
       return v ? "true" : "false";
-    } else if constexpr (std::is_arithmetic_v<T>) {
-      std::ostringstream s;
-      s.precision(17);
-      s << v;
-      return s.str();
+    } else if constexpr (std::is_integral_v<T>) {
+      return std::to_string(v);
+    } else if constexpr (std::is_floating_point_v<T>) {
+      return jsonNumber(v);  // shortest text that reads back identically
     } else if constexpr (std::is_same_v<T, std::string>) {
       return YAML::Dump(YAML::Node(v));
     } else if constexpr (detail::ConfigEnum<T>) {
