@@ -2,6 +2,11 @@
 # ASan + UBSan. Applied target by target so nothing leaks into global flags.
 function(ftsim_target_defaults target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Werror)
+  # GCC 12 reports false -Wrestrict errors inside libstdc++ for
+  # `"literal" + std::string&&` at -O2/-O3 (GCC bug 105329, fixed in GCC 13).
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    target_compile_options(${target} PRIVATE -Wno-restrict)
+  endif()
   if(FTSIM_SANITIZE)
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined
                                              -fno-omit-frame-pointer

@@ -3,6 +3,7 @@
 ftsim_library(rh_proc
   SOURCES
     src/config.cpp
+    src/param_yaml.cpp
     src/cli.cpp
     src/cmd_camera.cpp
     src/cmd_config.cpp

@@ -19,6 +19,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 #include <set>
 #include <span>
 #include <sstream>
@@ -284,5 +285,43 @@ class YamlWriter {
   std::ostream& os_;
   int indent_;
 };
+
+/// One YAML input: a file (or nothing) with `section.key=value` overrides
+/// applied on top, and where each node came from.
+class YamlDocument {
+ public:
+  /// Reads and parses `path` (if given), then applies the overrides in order.
+  /// Throws ConfigError naming the file or override on failure.
+  YamlDocument(const std::optional<std::string>& path, const std::vector<std::string>& overrides);
+  const YAML::Node& root() const { return root_; }
+  const OriginMap& origins() const { return origins_; }
+  /// Throws ConfigError for a violated constraint, naming where the key was set.
+  [[noreturn]] void rejectInvalid(const ParamError& err) const;
+
+ private:
+  YAML::Node root_;
+  OriginMap origins_;
+};
+
+/// Loads a parameter struct T (with visit() and validate()) from a YAML file
+/// plus overrides; absent keys keep T's defaults. Throws ConfigError.
+template <class T>
+T loadParams(const std::optional<std::string>& path,
+             const std::vector<std::string>& overrides = {}) {
+  const YamlDocument doc(path, overrides);
+  T params;
+  YamlReader(doc.origins(), "", doc.root()).read(params);
+  if (const auto err = params.validate()) doc.rejectInvalid(*err);
+  return params;
+}
+
+/// A parameter struct as commented YAML (a valid input to loadParams).
+template <class T>
+std::string dumpParams(T params) {
+  std::ostringstream s;
+  YamlWriter w(s);
+  params.visit(w);
+  return s.str();
+}
 
 }  // namespace ftsim::rh_proc
