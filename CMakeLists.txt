@@ -26,10 +26,14 @@ find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 
 # Libraries, lowest first: dependencies point one way (DESIGN.md) ------------
 add_subdirectory(base)
 add_subdirectory(vision)
+add_subdirectory(voter)
+add_subdirectory(coproc)
 add_subdirectory(rh_proc)
 
 if(FTSIM_BUILD_BENCH)

@@ -3,6 +3,7 @@
 ftsim_library(rh_proc
   SOURCES
     src/config.cpp
+    src/event_queue.cpp
     src/param_yaml.cpp
     src/cli.cpp
     src/cmd_camera.cpp

@@ -1,2 +1,4 @@
 add_subdirectory(vision)
+add_subdirectory(voter)
+add_subdirectory(coproc)
 add_subdirectory(rh_proc)

@@ -3,6 +3,7 @@ ftsim_test(test_rh_proc_config
     test_config.cpp
     test_cli.cpp
   DEPS ftsim::rh_proc)
+ftsim_test(test_rh_proc_time SOURCES test_event_queue.cpp DEPS ftsim::rh_proc)
 
 # End-to-end runs of the real binary (pipes and exit codes).
 set(navcam ${PROJECT_SOURCE_DIR}/../shared/data/mars/NRB_701383954RAS_F0933408NCAM00200M1.cahvor)

@@ -1,0 +1,159 @@
+// Frames of the master ↔ co-processor protocol.
+//
+// Every message is a 24-byte little-endian header followed by a payload:
+//
+//   offset  size  field
+//        0     4  magic "FTSM"
+//        4     2  protocol version (kProtocolVersion)
+//        6     2  message type (MessageType)
+//        8     8  job id (0 when the message is about no job)
+//       16     4  payload length [bytes], at most the configured cap
+//       20     4  CRC-32C of the payload
+//
+// A reader takes the header first (parseHeader), then exactly `payload_len`
+// bytes (verifyPayload). Any error is a FrameError; the receiver drops the
+// connection — it never trusts a length it has not checked against the cap.
+// Socket-free: sessions in coproc/rh_proc do the I/O. Thread-safe functions.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+
+#include "ftsim/coproc/codec.h"
+
+namespace ftsim::coproc {
+
+constexpr std::uint32_t kFrameMagic = 0x4D535446u;  // bytes 'F' 'T' 'S' 'M'
+constexpr std::uint16_t kProtocolVersion = 1;
+constexpr std::size_t kHeaderSize = 24;
+constexpr std::uint32_t kDefaultMaxPayload = 64u << 20;  // 64 MiB
+
+enum class MessageType : std::uint16_t {
+  kHello = 1,         ///< worker → master: version, processor model, pid
+  kAuth = 2,          ///< master → TCP worker: the shared token
+  kAuthResult = 3,    ///< TCP worker → master: accepted or refused
+  kHeartbeat = 4,     ///< master → worker: a keyed ping
+  kHeartbeatAck = 5,  ///< worker → master: the same key back
+  kJob = 6,           ///< master → worker: a job to run
+  kResult = 7,        ///< worker → master: the job's result
+  kShutdown = 8,      ///< master → worker: exit cleanly
+  kReject = 9,        ///< either way: why the sender drops the connection
+};
+
+std::string_view toString(MessageType t);
+
+enum class FrameError : std::uint8_t {
+  kBadMagic = 1,
+  kBadVersion,
+  kUnknownType,
+  kTooLarge,
+  kBadCrc,
+  kMalformedPayload,
+};
+
+std::string_view toString(FrameError e);
+
+struct FrameHeader {
+  std::uint32_t magic = kFrameMagic;
+  std::uint16_t version = kProtocolVersion;
+  MessageType type = MessageType::kHello;
+  std::uint64_t job_id = 0;
+  std::uint32_t payload_len = 0;
+  std::uint32_t crc = 0;
+};
+
+struct Frame {
+  MessageType type = MessageType::kHello;
+  std::uint64_t job_id = 0;
+  Bytes payload;
+};
+
+/// Header followed by payload, with the CRC filled in.
+Bytes encodeFrame(const Frame& frame);
+
+/// The header in the first kHeaderSize bytes, or the reason to drop.
+struct HeaderResult {
+  std::optional<FrameError> error;
+  FrameHeader header;
+};
+HeaderResult parseHeader(std::span<const std::uint8_t> bytes,
+                         std::uint32_t max_payload = kDefaultMaxPayload);
+
+/// Checks the payload against the header's CRC.
+std::optional<FrameError> verifyPayload(const FrameHeader& header,
+                                        std::span<const std::uint8_t> payload);
+
+/// Splits a byte stream into frames (for tests and simple readers): consumes
+/// whole frames from `buffer`, leaving a partial one in place.
+struct StreamResult {
+  std::vector<Frame> frames;
+  std::optional<FrameError> error;  ///< set: stop reading, drop the connection
+};
+StreamResult takeFrames(Bytes& buffer, std::uint32_t max_payload = kDefaultMaxPayload);
+
+// --- Message payloads -------------------------------------------------------
+
+struct Hello {
+  std::uint16_t protocol_version = kProtocolVersion;
+  std::string processor;  ///< processor model the worker stands for, e.g. "ppc7455-1000"
+  std::int64_t pid = 0;
+  bool operator==(const Hello&) const = default;
+};
+
+struct Auth {
+  std::string token;
+};
+
+struct AuthResult {
+  bool accepted = false;
+  std::string reason;
+};
+
+struct Heartbeat {
+  std::uint64_t key = 0;
+};
+
+/// A job: its kind and the encoded job body (see jobs.h).
+struct JobMessage {
+  std::uint16_t kind = 0;
+  Bytes body;
+};
+
+enum class JobStatus : std::uint8_t {
+  kOk = 0,
+  kRejected = 1,  ///< the worker could not decode or validate the job
+  kFailed = 2,    ///< the job ran and reported an error
+};
+
+struct ResultMessage {
+  std::uint16_t kind = 0;
+  JobStatus status = JobStatus::kOk;
+  std::string error;  ///< why, when status is not kOk
+  Bytes body;
+};
+
+struct Reject {
+  std::string reason;
+};
+
+Bytes encode(const Hello& m);
+Bytes encode(const Auth& m);
+Bytes encode(const AuthResult& m);
+Bytes encode(const Heartbeat& m);
+Bytes encode(const JobMessage& m);
+Bytes encode(const ResultMessage& m);
+Bytes encode(const Reject& m);
+
+/// Decoders throw DecodeError on a malformed payload.
+Hello decodeHello(std::span<const std::uint8_t> p);
+Auth decodeAuth(std::span<const std::uint8_t> p);
+AuthResult decodeAuthResult(std::span<const std::uint8_t> p);
+Heartbeat decodeHeartbeat(std::span<const std::uint8_t> p);
+JobMessage decodeJob(std::span<const std::uint8_t> p);
+ResultMessage decodeResult(std::span<const std::uint8_t> p);
+Reject decodeReject(std::span<const std::uint8_t> p);
+
+}  // namespace ftsim::coproc

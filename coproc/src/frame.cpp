@@ -1,0 +1,225 @@
+#include "ftsim/coproc/frame.h"
+
+#include <cstring>
+
+#include "ftsim/coproc/crc32c.h"
+
+namespace ftsim::coproc {
+namespace {
+
+bool knownType(std::uint16_t t) {
+  return t >= static_cast<std::uint16_t>(MessageType::kHello) &&
+         t <= static_cast<std::uint16_t>(MessageType::kReject);
+}
+
+}  // namespace
+
+std::string_view toString(MessageType t) {
+  switch (t) {
+    case MessageType::kHello:
+      return "hello";
+    case MessageType::kAuth:
+      return "auth";
+    case MessageType::kAuthResult:
+      return "auth-result";
+    case MessageType::kHeartbeat:
+      return "heartbeat";
+    case MessageType::kHeartbeatAck:
+      return "heartbeat-ack";
+    case MessageType::kJob:
+      return "job";
+    case MessageType::kResult:
+      return "result";
+    case MessageType::kShutdown:
+      return "shutdown";
+    case MessageType::kReject:
+      return "reject";
+  }
+  return "?";
+}
+
+std::string_view toString(FrameError e) {
+  switch (e) {
+    case FrameError::kBadMagic:
+      return "bad magic";
+    case FrameError::kBadVersion:
+      return "unsupported protocol version";
+    case FrameError::kUnknownType:
+      return "unknown message type";
+    case FrameError::kTooLarge:
+      return "payload over the size cap";
+    case FrameError::kBadCrc:
+      return "payload CRC mismatch";
+    case FrameError::kMalformedPayload:
+      return "malformed payload";
+  }
+  return "?";
+}
+
+Bytes encodeFrame(const Frame& frame) {
+  Encoder e;
+  e.put<std::uint32_t>(kFrameMagic);
+  e.put<std::uint16_t>(kProtocolVersion);
+  e.put<std::uint16_t>(static_cast<std::uint16_t>(frame.type));
+  e.put<std::uint64_t>(frame.job_id);
+  e.put<std::uint32_t>(static_cast<std::uint32_t>(frame.payload.size()));
+  e.put<std::uint32_t>(crc32c(frame.payload));
+  Bytes out = e.take();
+  out.resize(kHeaderSize + frame.payload.size());
+  if (!frame.payload.empty())
+    std::memcpy(out.data() + kHeaderSize, frame.payload.data(), frame.payload.size());
+  return out;
+}
+
+HeaderResult parseHeader(std::span<const std::uint8_t> bytes, std::uint32_t max_payload) {
+  HeaderResult r;
+  Decoder d(bytes.first(kHeaderSize));
+  r.header.magic = d.get<std::uint32_t>();
+  r.header.version = d.get<std::uint16_t>();
+  const auto type = d.get<std::uint16_t>();
+  r.header.job_id = d.get<std::uint64_t>();
+  r.header.payload_len = d.get<std::uint32_t>();
+  r.header.crc = d.get<std::uint32_t>();
+  if (r.header.magic != kFrameMagic)
+    r.error = FrameError::kBadMagic;
+  else if (r.header.version != kProtocolVersion)
+    r.error = FrameError::kBadVersion;
+  else if (!knownType(type))
+    r.error = FrameError::kUnknownType;
+  else if (r.header.payload_len > max_payload)
+    r.error = FrameError::kTooLarge;
+  r.header.type = static_cast<MessageType>(type);
+  return r;
+}
+
+std::optional<FrameError> verifyPayload(const FrameHeader& header,
+                                        std::span<const std::uint8_t> payload) {
+  if (payload.size() != header.payload_len || crc32c(payload) != header.crc)
+    return FrameError::kBadCrc;
+  return std::nullopt;
+}
+
+StreamResult takeFrames(Bytes& buffer, std::uint32_t max_payload) {
+  StreamResult r;
+  std::size_t pos = 0;
+  while (buffer.size() - pos >= kHeaderSize) {
+    const std::span<const std::uint8_t> rest(buffer.data() + pos, buffer.size() - pos);
+    const HeaderResult h = parseHeader(rest, max_payload);
+    if (h.error) {
+      r.error = h.error;
+      break;
+    }
+    if (rest.size() - kHeaderSize < h.header.payload_len) break;  // wait for more
+    const auto payload = rest.subspan(kHeaderSize, h.header.payload_len);
+    if (const auto e = verifyPayload(h.header, payload)) {
+      r.error = e;
+      break;
+    }
+    r.frames.push_back(
+        Frame{h.header.type, h.header.job_id, Bytes(payload.begin(), payload.end())});
+    pos += kHeaderSize + h.header.payload_len;
+  }
+  buffer.erase(buffer.begin(), buffer.begin() + static_cast<long>(pos));
+  return r;
+}
+
+Bytes encode(const Hello& m) {
+  Encoder e;
+  e.put<std::uint16_t>(m.protocol_version);
+  e.putString(m.processor);
+  e.put<std::int64_t>(m.pid);
+  return e.take();
+}
+Bytes encode(const Auth& m) {
+  Encoder e;
+  e.putString(m.token);
+  return e.take();
+}
+Bytes encode(const AuthResult& m) {
+  Encoder e;
+  e.putBool(m.accepted);
+  e.putString(m.reason);
+  return e.take();
+}
+Bytes encode(const Heartbeat& m) {
+  Encoder e;
+  e.put<std::uint64_t>(m.key);
+  return e.take();
+}
+Bytes encode(const JobMessage& m) {
+  Encoder e;
+  e.put<std::uint16_t>(m.kind);
+  e.putBytes(m.body);
+  return e.take();
+}
+Bytes encode(const ResultMessage& m) {
+  Encoder e;
+  e.put<std::uint16_t>(m.kind);
+  e.put<std::uint8_t>(static_cast<std::uint8_t>(m.status));
+  e.putString(m.error);
+  e.putBytes(m.body);
+  return e.take();
+}
+Bytes encode(const Reject& m) {
+  Encoder e;
+  e.putString(m.reason);
+  return e.take();
+}
+
+Hello decodeHello(std::span<const std::uint8_t> p) {
+  Decoder d(p);
+  Hello m;
+  m.protocol_version = d.get<std::uint16_t>();
+  m.processor = d.getString(256);
+  m.pid = d.get<std::int64_t>();
+  d.expectEnd();
+  return m;
+}
+Auth decodeAuth(std::span<const std::uint8_t> p) {
+  Decoder d(p);
+  Auth m{d.getString(4096)};
+  d.expectEnd();
+  return m;
+}
+AuthResult decodeAuthResult(std::span<const std::uint8_t> p) {
+  Decoder d(p);
+  AuthResult m;
+  m.accepted = d.getBool();
+  m.reason = d.getString(4096);
+  d.expectEnd();
+  return m;
+}
+Heartbeat decodeHeartbeat(std::span<const std::uint8_t> p) {
+  Decoder d(p);
+  Heartbeat m{d.get<std::uint64_t>()};
+  d.expectEnd();
+  return m;
+}
+JobMessage decodeJob(std::span<const std::uint8_t> p) {
+  Decoder d(p);
+  JobMessage m;
+  m.kind = d.get<std::uint16_t>();
+  m.body = d.getBytes();
+  d.expectEnd();
+  return m;
+}
+ResultMessage decodeResult(std::span<const std::uint8_t> p) {
+  Decoder d(p);
+  ResultMessage m;
+  m.kind = d.get<std::uint16_t>();
+  const auto s = d.get<std::uint8_t>();
+  if (s > static_cast<std::uint8_t>(JobStatus::kFailed)) throw DecodeError("unknown job status");
+  m.status = static_cast<JobStatus>(s);
+  m.error = d.getString(1 << 16);
+  m.body = d.getBytes();
+  d.expectEnd();
+  return m;
+}
+Reject decodeReject(std::span<const std::uint8_t> p) {
+  Decoder d(p);
+  Reject m{d.getString(4096)};
+  d.expectEnd();
+  return m;
+}
+
+}  // namespace ftsim::coproc

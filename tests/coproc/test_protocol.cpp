@@ -1,0 +1,193 @@
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "ftsim/base/params.h"
+#include "ftsim/coproc/codec.h"
+#include "ftsim/coproc/crc32c.h"
+#include "ftsim/coproc/frame.h"
+
+namespace ftsim::coproc {
+namespace {
+
+Bytes bytesOf(std::string_view s) { return Bytes(s.begin(), s.end()); }
+
+TEST(Crc32c, KnownVectors) {
+  EXPECT_EQ(crc32c(bytesOf("123456789")), 0xE3069283u);
+  EXPECT_EQ(crc32cScalar(bytesOf("123456789")), 0xE3069283u);
+  EXPECT_EQ(crc32c(Bytes(32, 0)), 0x8A9136AAu);  // RFC 3720 B.4: 32 zero bytes
+  EXPECT_EQ(crc32c({}), 0u);
+}
+
+TEST(Crc32c, HardwareAndScalarAgreeOnRandomLengths) {
+  std::mt19937_64 rng(1);
+  for (int n = 0; n < 300; n += 7) {
+    Bytes b(n);
+    for (auto& x : b) x = static_cast<std::uint8_t>(rng());
+    EXPECT_EQ(crc32c(b), crc32cScalar(b)) << n;
+    // Incremental CRC over two parts equals the whole.
+    const auto half = std::span<const std::uint8_t>(b).first(n / 2);
+    const auto rest = std::span<const std::uint8_t>(b).subspan(n / 2);
+    EXPECT_EQ(crc32c(rest, crc32c(half)), crc32c(b));
+  }
+}
+
+TEST(Codec, RoundTripsNumbersStringsAndVectors) {
+  Encoder e;
+  e.put<std::int32_t>(-5);
+  e.put<double>(3.25);
+  e.putBool(true);
+  e.putString("ppc7455");
+  e.putPodVector(std::vector<float>{1.5f, -2.f});
+  e.putBytes(bytesOf("xyz"));
+  const Bytes b = e.take();
+  Decoder d(b);
+  EXPECT_EQ(d.get<std::int32_t>(), -5);
+  EXPECT_EQ(d.get<double>(), 3.25);
+  EXPECT_TRUE(d.getBool());
+  EXPECT_EQ(d.getString(), "ppc7455");
+  EXPECT_EQ(d.getPodVector<float>(), (std::vector<float>{1.5f, -2.f}));
+  EXPECT_EQ(d.getBytes(), bytesOf("xyz"));
+  EXPECT_NO_THROW(d.expectEnd());
+}
+
+TEST(Codec, NeverTrustsALength) {
+  Encoder e;
+  e.put<std::uint64_t>(1ull << 40);  // claims a terabyte of floats
+  const Bytes b = e.take();
+  Decoder d(b);
+  EXPECT_THROW(d.getPodVector<float>(), DecodeError);
+  Decoder d2(b);
+  EXPECT_THROW(d2.getBytes(), DecodeError);
+  Encoder s;
+  s.put<std::uint32_t>(100);
+  const Bytes sb = s.take();
+  Decoder d3(sb);
+  EXPECT_THROW(d3.getString(), DecodeError);
+  Decoder d4(bytesOf("\x02"));
+  EXPECT_THROW(d4.getBool(), DecodeError);
+  Decoder d5(bytesOf("abc"));
+  d5.get<std::uint8_t>();
+  EXPECT_THROW(d5.expectEnd(), DecodeError);
+  EXPECT_THROW(d5.get<std::uint32_t>(), DecodeError);
+}
+
+enum class Kind { kA, kB };
+constexpr EnumName<Kind> kKindNames[] = {{Kind::kA, "a"}, {Kind::kB, "b"}};
+std::span<const EnumName<Kind>> enumNames(Kind) { return kKindNames; }
+
+struct Sub {
+  int n = 3;
+  template <class V>
+  void visit(V& v) {
+    v("n", n, "", "");
+  }
+};
+struct Params {
+  double x = 1.5;
+  bool flag = true;
+  Kind kind = Kind::kB;
+  std::string name = "gestalt";
+  std::vector<std::string> tests = {"step", "rough"};
+  std::array<double, 2> pair = {4, 5};
+  Sub sub;
+  template <class V>
+  void visit(V& v) {
+    v("x", x, "", "");
+    v("flag", flag, "", "");
+    v("kind", kind, "", "");
+    v("name", name, "", "");
+    v("tests", tests, "", "");
+    v("pair", pair, "", "");
+    v.section("sub", sub, "");
+  }
+};
+
+TEST(Codec, ParamsRoundTripThroughTheirFieldList) {
+  Params p;
+  p.x = -2;
+  p.kind = Kind::kA;
+  p.tests = {"border"};
+  p.sub.n = 9;
+  Encoder e;
+  e.putParams(p);
+  const Bytes b = e.take();
+  Params q;
+  Decoder d(b);
+  d.getParams(q);
+  d.expectEnd();
+  EXPECT_EQ(q.x, -2);
+  EXPECT_EQ(q.kind, Kind::kA);
+  EXPECT_EQ(q.tests, std::vector<std::string>{"border"});
+  EXPECT_EQ(q.sub.n, 9);
+  // An out-of-range enumerator is rejected.
+  Bytes bad = b;
+  bad[9] = 7;  // the enum follows x (8 bytes) and flag (1 byte)
+  Params r;
+  Decoder d2(bad);
+  EXPECT_THROW(d2.getParams(r), DecodeError);
+}
+
+TEST(Frame, RoundTripsEveryMessage) {
+  Hello h{kProtocolVersion, "ppc7455-1000", 4242};
+  Bytes wire = encodeFrame({MessageType::kHello, 0, encode(h)});
+  const ResultMessage res{2, JobStatus::kOk, "", bytesOf("result")};
+  const Bytes r = encodeFrame({MessageType::kResult, 77, encode(res)});
+  wire.insert(wire.end(), r.begin(), r.end());
+  StreamResult s = takeFrames(wire);
+  ASSERT_FALSE(s.error);
+  ASSERT_EQ(s.frames.size(), 2u);
+  EXPECT_TRUE(wire.empty());
+  EXPECT_EQ(decodeHello(s.frames[0].payload), h);
+  EXPECT_EQ(s.frames[1].job_id, 77u);
+  const ResultMessage back = decodeResult(s.frames[1].payload);
+  EXPECT_EQ(back.kind, 2);
+  EXPECT_EQ(back.body, bytesOf("result"));
+  EXPECT_EQ(decodeHeartbeat(encode(Heartbeat{99})).key, 99u);
+  EXPECT_EQ(decodeAuth(encode(Auth{"secret"})).token, "secret");
+  EXPECT_EQ(decodeAuthResult(encode(AuthResult{false, "bad token"})).reason, "bad token");
+  EXPECT_EQ(decodeJob(encode(JobMessage{1, bytesOf("job")})).body, bytesOf("job"));
+  EXPECT_EQ(decodeReject(encode(Reject{"crc"})).reason, "crc");
+}
+
+TEST(Frame, PartialFramesWaitForMoreBytes) {
+  const Bytes full = encodeFrame({MessageType::kHeartbeat, 0, encode(Heartbeat{5})});
+  Bytes buf(full.begin(), full.begin() + 30);
+  EXPECT_TRUE(takeFrames(buf).frames.empty());
+  EXPECT_EQ(buf.size(), 30u);
+  buf.insert(buf.end(), full.begin() + 30, full.end());
+  EXPECT_EQ(takeFrames(buf).frames.size(), 1u);
+}
+
+TEST(Frame, EveryRejectionPath) {
+  const Bytes good = encodeFrame({MessageType::kJob, 3, encode(JobMessage{1, bytesOf("abc")})});
+  auto errorOf = [](Bytes b, std::uint32_t cap = kDefaultMaxPayload) {
+    return takeFrames(b, cap).error;
+  };
+  Bytes magic = good;
+  magic[0] ^= 1;
+  EXPECT_EQ(errorOf(magic), FrameError::kBadMagic);
+  Bytes version = good;
+  version[4] = 9;
+  EXPECT_EQ(errorOf(version), FrameError::kBadVersion);
+  Bytes type = good;
+  type[6] = 200;
+  EXPECT_EQ(errorOf(type), FrameError::kUnknownType);
+  EXPECT_EQ(errorOf(good, 4), FrameError::kTooLarge);
+  Bytes huge = good;
+  huge[19] = 0x7f;  // payload length ≈ 2 GiB, over the default 64 MiB cap
+  EXPECT_EQ(errorOf(huge), FrameError::kTooLarge);
+  Bytes crc = good;
+  crc.back() ^= 0x10;  // a payload bit flipped in transit
+  EXPECT_EQ(errorOf(crc), FrameError::kBadCrc);
+  // A frame that passes the CRC but whose payload does not decode.
+  const Bytes junk = encodeFrame({MessageType::kResult, 3, bytesOf("xx")});
+  Bytes j = junk;
+  const StreamResult s = takeFrames(j);
+  ASSERT_EQ(s.frames.size(), 1u);
+  EXPECT_THROW(decodeResult(s.frames[0].payload), DecodeError);
+}
+
+}  // namespace
+}  // namespace ftsim::coproc
