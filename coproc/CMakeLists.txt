@@ -1,8 +1,15 @@
 # ftsim::coproc — what master and co-processor workers share: the wire
-# protocol (socket-free framing, codec, CRC-32C), job definitions and their
-# executors, and the worker executable ftsim-coproc.
+# protocol (socket-free framing, codec, CRC-32C), the Asio channel, job
+# definitions and their executors, and the worker executable ftsim-coproc.
 ftsim_library(coproc
   SOURCES
     src/crc32c.cpp
     src/frame.cpp
-  PUBLIC_DEPS ftsim::base)
+    src/jobs.cpp
+    src/worker.cpp
+  PUBLIC_DEPS ftsim::base Boost::headers Threads::Threads
+  PRIVATE_DEPS spdlog::spdlog)
+
+add_executable(ftsim-coproc src/worker_main.cpp)
+target_link_libraries(ftsim-coproc PRIVATE ftsim::coproc Boost::program_options spdlog::spdlog)
+ftsim_target_defaults(ftsim-coproc)

@@ -4,11 +4,12 @@ ftsim_library(rh_proc
   SOURCES
     src/config.cpp
     src/event_queue.cpp
+    src/worker_pool.cpp
     src/param_yaml.cpp
     src/cli.cpp
     src/cmd_camera.cpp
     src/cmd_config.cpp
-  PUBLIC_DEPS ftsim::base ftsim::vision yaml-cpp Boost::program_options
+  PUBLIC_DEPS ftsim::base ftsim::vision ftsim::coproc yaml-cpp Boost::program_options
   PRIVATE_DEPS spdlog::spdlog)
 
 add_executable(ftsim src/main.cpp)

@@ -1,1 +1,3 @@
 ftsim_test(test_coproc_protocol SOURCES test_protocol.cpp DEPS ftsim::coproc)
+ftsim_test(test_coproc_worker SOURCES test_worker_tcp.cpp DEPS ftsim::coproc)
+add_dependencies(test_coproc_worker ftsim-coproc)

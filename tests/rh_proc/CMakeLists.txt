@@ -4,6 +4,8 @@ ftsim_test(test_rh_proc_config
     test_cli.cpp
   DEPS ftsim::rh_proc)
 ftsim_test(test_rh_proc_time SOURCES test_event_queue.cpp DEPS ftsim::rh_proc)
+ftsim_test(test_rh_proc_workers SOURCES test_worker_pool.cpp DEPS ftsim::rh_proc)
+add_dependencies(test_rh_proc_workers ftsim-coproc)
 
 # End-to-end runs of the real binary (pipes and exit codes).
 set(navcam ${PROJECT_SOURCE_DIR}/../shared/data/mars/NRB_701383954RAS_F0933408NCAM00200M1.cahvor)

@@ -1,0 +1,44 @@
+// The co-processor worker: the process `ftsim-coproc` runs.
+//
+// A worker stands for one commercial co-processor. It either connects to its
+// master over a Unix-domain socket (spawned by the master) or listens on TCP
+// for a master on another host, which must first present the shared token;
+// a peer without it is refused and logged. After the hello (protocol
+// version, processor model, pid) it answers keyed heartbeats at once, runs
+// one job at a time on a separate job thread (so heartbeats keep flowing
+// while a job runs), and exits cleanly on shutdown or EOF.
+//
+// Threading: one I/O thread (Asio) and one job thread inside the process.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "ftsim/coproc/frame.h"
+
+namespace ftsim::coproc {
+
+struct WorkerOptions {
+  enum class Mode { kConnectUnix, kListenTcp };
+  Mode mode = Mode::kConnectUnix;
+  std::string unix_path;               ///< kConnectUnix: the master's socket
+  std::string tcp_host = "127.0.0.1";  ///< kListenTcp: address to listen on (loopback by default)
+  std::uint16_t tcp_port = 0;          ///< kListenTcp: port; 0 picks a free one (printed)
+  std::string token;                   ///< kListenTcp: the shared secret a master must send
+  bool serve_forever = true;           ///< kListenTcp: accept a new master after one leaves
+  std::string processor = "host";      ///< processor model this worker stands for
+  std::uint32_t max_payload = kDefaultMaxPayload;  ///< [bytes] frame payload cap
+  std::uint32_t auth_timeout_ms = 5000;            ///< [ms] for a TCP peer to authenticate
+};
+
+/// Exit codes of a worker.
+constexpr int kWorkerExitOk = 0;        ///< shutdown requested or master closed
+constexpr int kWorkerExitIoError = 1;   ///< connection failed
+constexpr int kWorkerExitUsage = 2;     ///< bad command line
+constexpr int kWorkerExitProtocol = 3;  ///< the master sent a bad frame
+
+/// Runs the worker until it should exit; returns the exit code.
+int runWorker(const WorkerOptions& options);
+
+}  // namespace ftsim::coproc

@@ -1,0 +1,261 @@
+#include "ftsim/coproc/worker.h"
+
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <memory>
+#include <thread>
+
+#include "ftsim/coproc/channel.h"
+#include "ftsim/coproc/jobs.h"
+
+namespace ftsim::coproc {
+namespace {
+
+namespace asio = boost::asio;
+using asio::ip::tcp;
+
+std::atomic<int> g_jobs_running{0};
+using asio::local::stream_protocol;
+
+// Compares without an early exit, so timing does not reveal the token.
+bool sameToken(const std::string& a, const std::string& b) {
+  unsigned char diff = a.size() == b.size() ? 0 : 1;
+  for (std::size_t i = 0; i < a.size() && i < b.size(); ++i)
+    diff |= static_cast<unsigned char>(a[i] ^ b[i]);
+  return diff == 0;
+}
+
+// One master connection: hello, heartbeats, one job at a time.
+class Session : public std::enable_shared_from_this<Session> {
+ public:
+  Session(asio::io_context& io, asio::io_context& jobs, std::shared_ptr<Channel> channel,
+          const WorkerOptions& opt, bool needs_auth, std::string peer)
+      : io_(io),
+        jobs_(jobs),
+        channel_(std::move(channel)),
+        opt_(opt),
+        authenticated_(!needs_auth),
+        peer_(std::move(peer)),
+        auth_timer_(io) {}
+
+  /// Runs until the connection closes; then calls `done` with an exit code.
+  void start(std::function<void(int)> done) {
+    done_ = std::move(done);
+    auto self = shared_from_this();
+    channel_->start([self](Frame f) { self->onFrame(std::move(f)); },
+                    [self](CloseReason r, std::optional<FrameError> fe, std::string detail) {
+                      self->onClose(r, fe, detail);
+                    });
+    if (authenticated_) {
+      sendHello();
+    } else {
+      auth_timer_.expires_after(std::chrono::milliseconds(opt_.auth_timeout_ms));
+      auth_timer_.async_wait([self](const boost::system::error_code& ec) {
+        if (ec || self->authenticated_) return;
+        spdlog::warn("refused peer {}: no token within {} ms", self->peer_,
+                     self->opt_.auth_timeout_ms);
+        self->channel_->close();
+      });
+    }
+  }
+
+ private:
+  void sendHello() {
+    channel_->send(
+        MessageType::kHello, 0,
+        encode(Hello{kProtocolVersion, opt_.processor, static_cast<std::int64_t>(::getpid())}));
+  }
+
+  void refuse(const std::string& why) {
+    spdlog::warn("refused peer {}: {}", peer_, why);
+    channel_->send(MessageType::kAuthResult, 0, encode(AuthResult{false, why}));
+    channel_->closeAfterFlush();
+  }
+
+  void onFrame(Frame f) {
+    try {
+      handle(f);
+    } catch (const DecodeError& e) {
+      spdlog::error("malformed {} payload from {}: {}", toString(f.type), peer_, e.what());
+      channel_->send(MessageType::kReject, 0,
+                     encode(Reject{std::string("malformed payload: ") + e.what()}));
+      exit_code_ = kWorkerExitProtocol;
+      channel_->closeAfterFlush();
+    }
+  }
+
+  void handle(const Frame& f) {
+    if (!authenticated_) {
+      if (f.type != MessageType::kAuth) return refuse("first message was not auth");
+      if (!sameToken(decodeAuth(f.payload).token, opt_.token)) return refuse("wrong token");
+      authenticated_ = true;
+      auth_timer_.cancel();
+      spdlog::info("accepted master {}", peer_);
+      channel_->send(MessageType::kAuthResult, 0, encode(AuthResult{true, ""}));
+      sendHello();
+      return;
+    }
+    switch (f.type) {
+      case MessageType::kHeartbeat:
+        // Answered from the I/O thread, even while a job runs.
+        channel_->send(MessageType::kHeartbeatAck, f.job_id,
+                       encode(Heartbeat{decodeHeartbeat(f.payload).key}));
+        return;
+      case MessageType::kJob:
+        return startJob(f.job_id, decodeJob(f.payload));
+      case MessageType::kShutdown:
+        spdlog::debug("shutdown requested");
+        shutdown_requested_ = true;
+        channel_->closeAfterFlush();
+        return;
+      default:
+        spdlog::error("unexpected {} message from {}", toString(f.type), peer_);
+        channel_->send(MessageType::kReject, 0, encode(Reject{"unexpected message"}));
+        exit_code_ = kWorkerExitProtocol;
+        channel_->closeAfterFlush();
+    }
+  }
+
+  void startJob(std::uint64_t job_id, JobMessage job) {
+    if (busy_) {
+      channel_->send(
+          MessageType::kResult, job_id,
+          encode(ResultMessage{job.kind, JobStatus::kRejected, "busy: one job at a time", {}}));
+      return;
+    }
+    busy_ = true;
+    auto self = shared_from_this();
+    asio::post(jobs_, [self, job_id, job = std::move(job)]() mutable {
+      ++g_jobs_running;
+      ResultMessage r = executeJob(job.kind, job.body);
+      --g_jobs_running;
+      asio::post(self->io_, [self, job_id, r = std::move(r)]() mutable {
+        self->busy_ = false;
+        if (self->channel_->isOpen()) self->channel_->send(MessageType::kResult, job_id, encode(r));
+      });
+    });
+  }
+
+  void onClose(CloseReason r, std::optional<FrameError> fe, const std::string& detail) {
+    auth_timer_.cancel();
+    int code = exit_code_;
+    if (r == CloseReason::kFrameError) {
+      spdlog::error("dropping connection to {}: {}", peer_, fe ? toString(*fe) : "bad frame");
+      code = kWorkerExitProtocol;
+    } else if (r == CloseReason::kIoError) {
+      spdlog::error("connection to {} failed: {}", peer_, detail);
+      code = kWorkerExitIoError;
+    } else {
+      spdlog::debug("connection to {} closed ({})", peer_,
+                    shutdown_requested_ ? "shutdown" : detail);
+    }
+    if (done_) {
+      auto d = std::move(done_);
+      done_ = nullptr;
+      d(code);
+    }
+  }
+
+  asio::io_context& io_;
+  asio::io_context& jobs_;
+  std::shared_ptr<Channel> channel_;
+  const WorkerOptions& opt_;
+  bool authenticated_;
+  std::string peer_;
+  asio::steady_timer auth_timer_;
+  bool busy_ = false;
+  bool shutdown_requested_ = false;
+  int exit_code_ = kWorkerExitOk;
+  std::function<void(int)> done_;
+};
+
+class TcpServer {
+ public:
+  TcpServer(asio::io_context& io, asio::io_context& jobs, const WorkerOptions& opt)
+      : io_(io),
+        jobs_(jobs),
+        opt_(opt),
+        acceptor_(io, tcp::endpoint(asio::ip::make_address(opt.tcp_host), opt.tcp_port)) {
+    // The port line is how a launcher learns an ephemeral port.
+    std::printf("ftsim-coproc listening on tcp://%s:%u\n", opt.tcp_host.c_str(),
+                static_cast<unsigned>(acceptor_.local_endpoint().port()));
+    std::fflush(stdout);
+  }
+
+  void acceptNext() {
+    acceptor_.async_accept([this](const boost::system::error_code& ec, tcp::socket s) {
+      if (ec) {
+        spdlog::error("accept failed: {}", ec.message());
+        exit_code_ = kWorkerExitIoError;
+        io_.stop();
+        return;
+      }
+      boost::system::error_code ep_ec;
+      const auto ep = s.remote_endpoint(ep_ec);
+      const std::string peer =
+          ep_ec ? "?" : ep.address().to_string() + ":" + std::to_string(ep.port());
+      auto session = std::make_shared<Session>(
+          io_, jobs_, makeSocketChannel(std::move(s), opt_.max_payload), opt_, true, peer);
+      session->start([this](int) {
+        if (opt_.serve_forever)
+          acceptNext();
+        else
+          io_.stop();
+      });
+    });
+  }
+
+  int exitCode() const { return exit_code_; }
+
+ private:
+  asio::io_context& io_;
+  asio::io_context& jobs_;
+  const WorkerOptions& opt_;
+  tcp::acceptor acceptor_;
+  int exit_code_ = kWorkerExitOk;
+};
+
+}  // namespace
+
+int runWorker(const WorkerOptions& opt) {
+  asio::io_context io;
+  asio::io_context jobs;
+  auto job_guard = asio::make_work_guard(jobs);
+  std::thread job_thread([&jobs] { jobs.run(); });
+  int code = kWorkerExitOk;
+  try {
+    if (opt.mode == WorkerOptions::Mode::kConnectUnix) {
+      stream_protocol::socket s(io);
+      s.connect(stream_protocol::endpoint(opt.unix_path));
+      auto session =
+          std::make_shared<Session>(io, jobs, makeSocketChannel(std::move(s), opt.max_payload), opt,
+                                    false, "unix:" + opt.unix_path);
+      session->start([&](int c) {
+        code = c;
+        io.stop();
+      });
+      io.run();
+    } else {
+      TcpServer server(io, jobs, opt);
+      server.acceptNext();
+      io.run();
+      code = server.exitCode();
+    }
+  } catch (const boost::system::system_error& e) {
+    spdlog::error("worker: {}", e.what());
+    code = kWorkerExitIoError;
+  }
+  job_guard.reset();
+  jobs.stop();
+  // A job still running is abandoned with the process (the caller exits
+  // without waiting for it); otherwise the job thread ends now.
+  if (g_jobs_running.load() == 0)
+    job_thread.join();
+  else
+    job_thread.detach();
+  return code;
+}
+
+}  // namespace ftsim::coproc

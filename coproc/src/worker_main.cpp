@@ -1,0 +1,128 @@
+// ftsim-coproc: one commercial co-processor as a worker process.
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+#include <sys/resource.h>
+
+#include <boost/program_options.hpp>
+#include <cstdlib>
+#include <iostream>
+#include <map>
+
+#include "ftsim/base/file_io.h"
+#include "ftsim/base/params.h"
+#include "ftsim/coproc/worker.h"
+
+namespace po = boost::program_options;
+using ftsim::coproc::WorkerOptions;
+
+namespace {
+
+[[noreturn]] void usage(const std::string& msg) {
+  std::cerr << "ftsim-coproc: " << msg << " (see ftsim-coproc --help)\n";
+  std::_Exit(ftsim::coproc::kWorkerExitUsage);
+}
+
+void setLimit(int resource, std::uint64_t value, const char* what) {
+  const rlimit lim{value, value};
+  if (::setrlimit(resource, &lim) != 0) usage(std::string("cannot set ") + what + " limit");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  po::options_description desc(
+      "Usage: ftsim-coproc (--connect unix:PATH | --listen tcp://HOST:PORT --token-file F) "
+      "[options]\n"
+      "A co-processor worker: runs stereo and GESTALT jobs for an ftsim master.\n\nOptions");
+  desc.add_options()(
+      "connect", po::value<std::string>()->value_name("unix:PATH"),
+      "connect to the master's Unix-domain socket (how the master spawns workers; default: none)")(
+      "listen", po::value<std::string>()->value_name("tcp://HOST:PORT"),
+      "listen for a master on TCP, e.g. tcp://127.0.0.1:7400 (port 0 picks one; default: none)")(
+      "token-file", po::value<std::string>()->value_name("FILE"),
+      "with --listen: file holding the token a master must present (required with --listen)")(
+      "processor", po::value<std::string>()->default_value("host"),
+      "processor model this worker stands for (reported in its hello)")(
+      "max-address-space", po::value<std::uint64_t>()->value_name("MIB"),
+      "limit the process address space [MiB] (default: no limit)")(
+      "max-cpu", po::value<std::uint64_t>()->value_name("SECONDS"),
+      "limit the process CPU time [s] (default: no limit)")(
+      "max-payload", po::value<std::uint32_t>()->default_value(ftsim::coproc::kDefaultMaxPayload),
+      "largest frame payload accepted [bytes]")(
+      "once", po::bool_switch(), "with --listen: exit after the first master leaves")(
+      "log-level", po::value<std::string>()->default_value("info"),
+      "trace, debug, info, warn, error or off (stderr)")("help,h", po::bool_switch(),
+                                                         "show this help");
+  po::variables_map vm;
+  try {
+    po::store(po::parse_command_line(argc, argv, desc), vm);
+    po::notify(vm);
+  } catch (const po::unknown_option& e) {
+    std::vector<std::string> names;
+    for (const auto& o : desc.options()) names.push_back("--" + o->long_name());
+    const std::string near = ftsim::nearestSpelling(e.get_option_name(), names);
+    usage("unknown option '" + e.get_option_name() + "'" +
+          (near.empty() ? "" : "; did you mean '" + near + "'?"));
+  } catch (const po::error& e) {
+    usage(e.what());
+  }
+  if (vm["help"].as<bool>()) {
+    std::cout << desc << "\n";
+    return 0;
+  }
+  auto logger = spdlog::stderr_color_mt("ftsim-coproc");
+  logger->set_pattern("ftsim-coproc[%P]: [%l] %v");
+  spdlog::set_default_logger(logger);
+  static const std::map<std::string, spdlog::level::level_enum> kLevels = {
+      {"trace", spdlog::level::trace}, {"debug", spdlog::level::debug},
+      {"info", spdlog::level::info},   {"warn", spdlog::level::warn},
+      {"error", spdlog::level::err},   {"off", spdlog::level::off}};
+  const auto lvl = kLevels.find(vm["log-level"].as<std::string>());
+  if (lvl == kLevels.end()) usage("--log-level: expected trace, debug, info, warn, error or off");
+  spdlog::set_level(lvl->second);
+
+  WorkerOptions opt;
+  opt.processor = vm["processor"].as<std::string>();
+  opt.max_payload = vm["max-payload"].as<std::uint32_t>();
+  opt.serve_forever = !vm["once"].as<bool>();
+  const bool connect = vm.count("connect"), listen = vm.count("listen");
+  if (connect == listen)
+    usage("give exactly one of --connect unix:PATH or --listen tcp://HOST:PORT");
+  if (connect) {
+    const std::string c = vm["connect"].as<std::string>();
+    if (c.rfind("unix:", 0) != 0 || c.size() <= 5)
+      usage("--connect '" + c + "': expected unix:PATH");
+    opt.mode = WorkerOptions::Mode::kConnectUnix;
+    opt.unix_path = c.substr(5);
+  } else {
+    const std::string l = vm["listen"].as<std::string>();
+    const auto colon = l.rfind(':');
+    if (l.rfind("tcp://", 0) != 0 || colon == std::string::npos || colon < 6)
+      usage("--listen '" + l + "': expected tcp://HOST:PORT");
+    opt.mode = WorkerOptions::Mode::kListenTcp;
+    opt.tcp_host = l.substr(6, colon - 6);
+    char* end = nullptr;
+    const long port = std::strtol(l.c_str() + colon + 1, &end, 10);
+    if (*end != '\0' || port < 0 || port > 65535)
+      usage("--listen '" + l + "': port must be 0..65535");
+    opt.tcp_port = static_cast<std::uint16_t>(port);
+    if (!vm.count("token-file")) usage("--listen needs --token-file FILE");
+    try {
+      opt.token = ftsim::readFile(vm["token-file"].as<std::string>());
+    } catch (const ftsim::InputError& e) {
+      usage(e.what());
+    }
+    while (!opt.token.empty() && (opt.token.back() == '\n' || opt.token.back() == '\r'))
+      opt.token.pop_back();
+    if (opt.token.empty()) usage("--token-file: the token is empty");
+  }
+  if (vm.count("max-address-space"))
+    setLimit(RLIMIT_AS, vm["max-address-space"].as<std::uint64_t>() << 20, "address-space");
+  if (vm.count("max-cpu")) setLimit(RLIMIT_CPU, vm["max-cpu"].as<std::uint64_t>(), "CPU-time");
+
+  const int code = ftsim::coproc::runWorker(opt);
+  spdlog::shutdown();
+  std::fflush(stdout);
+  // _Exit: a job abandoned mid-run may still hold its thread.
+  std::_Exit(code);
+}

@@ -1,0 +1,138 @@
+// The master's co-processor workers: real `ftsim-coproc` processes it spawns,
+// supervises and feeds with jobs.
+//
+// The pool makes a private runtime directory (mode 0700) holding the Unix
+// socket the workers connect to, spawns one worker per configured slot and
+// matches each hello (by pid) to its slot. While jobs run it supervises every
+// worker — EOF on its connection, the child's exit (SIGCHLD), keyed
+// heartbeats that go unanswered, a per-job deadline of expected host time ×
+// margin — and on any of these kills the worker if needed, reaps it, spawns a
+// replacement in the same slot and re-dispatches the job it held (bounded
+// attempts). Every loss is recorded as data, never thrown.
+//
+// Jobs for the same slot run one after another (a worker runs one job at a
+// time); jobs for different slots run in parallel. run() drives an Asio event
+// loop on the calling thread until every job has an outcome — timers and
+// socket events, no busy waiting.
+//
+// Single-threaded: use a pool from one thread.
+#pragma once
+
+#include <sys/types.h>
+
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "ftsim/base/params.h"
+#include "ftsim/coproc/channel.h"
+#include "ftsim/coproc/jobs.h"
+
+namespace ftsim::rh_proc {
+
+/// How the master supervises its workers.
+struct SupervisionParams {
+  int heartbeat_interval_ms = 250;   ///< [ms] between keyed pings, > 0
+  int heartbeat_misses = 8;          ///< unanswered pings before a worker counts as hung, >= 1
+  double deadline_margin = 10.0;     ///< job deadline = expected host time × this, >= 1
+  int min_deadline_ms = 5000;        ///< [ms] floor of a job deadline, > 0
+  int spawn_timeout_ms = 15000;      ///< [ms] for a spawned worker to say hello, > 0
+  int max_attempts = 3;              ///< dispatches of one job before it is lost, >= 1
+  int max_payload_mib = 64;          ///< [MiB] frame payload cap, in [1, 1024]
+  int worker_address_space_mib = 0;  ///< [MiB] worker address-space limit; 0 = none
+  int worker_cpu_seconds = 0;        ///< [s] worker CPU-time limit; 0 = none
+
+  template <class V>
+  void visit(V& v) {
+    v("heartbeat-interval", heartbeat_interval_ms, "ms", "time between keyed heartbeats; > 0");
+    v("heartbeat-misses", heartbeat_misses, "",
+      "unanswered heartbeats before a worker is hung; >= 1");
+    v("deadline-margin", deadline_margin, "", "job deadline = expected host time x margin; >= 1");
+    v("min-deadline", min_deadline_ms, "ms", "floor of a job deadline; > 0");
+    v("spawn-timeout", spawn_timeout_ms, "ms", "time for a spawned worker to say hello; > 0");
+    v("max-attempts", max_attempts, "", "dispatches of one job before it counts as lost; >= 1");
+    v("max-payload", max_payload_mib, "MiB", "largest frame payload; 1..1024");
+    v("worker-address-space", worker_address_space_mib, "MiB",
+      "worker address-space limit; 0 = none");
+    v("worker-cpu", worker_cpu_seconds, "s", "worker CPU-time limit; 0 = none");
+  }
+  ParamCheck validate() const;
+};
+
+/// Why a worker was lost while it held (or waited for) a job.
+enum class LossCause : std::uint8_t {
+  kExited,       ///< the child process exited or was killed
+  kEof,          ///< its connection closed
+  kHung,         ///< heartbeats went unanswered
+  kDeadline,     ///< the job overran its deadline
+  kBadFrame,     ///< it sent a frame that failed the checks
+  kSpawnFailed,  ///< a replacement could not be started or never said hello
+};
+
+std::string_view toString(LossCause c);
+
+struct LossEvent {
+  int slot = 0;
+  pid_t pid = 0;
+  LossCause cause = LossCause::kEof;
+  std::string detail;
+};
+
+struct JobRequest {
+  int slot = 0;  ///< which worker runs it
+  coproc::JobKind kind = coproc::JobKind::kEcho;
+  coproc::Bytes body;
+  std::chrono::milliseconds expected_host{0};  ///< expected host time; sets the deadline
+};
+
+struct JobOutcome {
+  bool completed = false;  ///< a result came back (status may still be non-ok)
+  coproc::ResultMessage result;
+  int attempts = 0;               ///< dispatches made
+  double host_ms = 0;             ///< [ms] host time from the last dispatch to its result
+  std::vector<LossEvent> losses;  ///< workers lost while holding this job
+};
+
+/// Wraps a worker's channel on the master side (fault injection seam).
+using ChannelWrap =
+    std::function<std::shared_ptr<coproc::Channel>(int slot, std::shared_ptr<coproc::Channel>)>;
+
+class WorkerPool {
+ public:
+  /// `coproc_path` is the ftsim-coproc executable; `processors` names the
+  /// processor model of each slot.
+  WorkerPool(std::string coproc_path, std::vector<std::string> processors,
+             SupervisionParams params = {}, ChannelWrap wrap = nullptr);
+  ~WorkerPool();  // shuts every worker down and removes the runtime directory
+  WorkerPool(const WorkerPool&) = delete;
+  WorkerPool& operator=(const WorkerPool&) = delete;
+
+  /// Spawns every worker and waits for their hellos. Throws std::runtime_error
+  /// if a worker cannot be started at all.
+  void start();
+
+  /// Runs the jobs (same-slot jobs in order) and returns one outcome per job.
+  std::vector<JobOutcome> run(std::vector<JobRequest> jobs);
+
+  int size() const;
+  pid_t pid(int slot) const;
+  const std::string& processor(int slot) const;
+  const std::string& runtimeDir() const;
+  /// Workers spawned so far, replacements included.
+  int spawned() const;
+  /// Every loss since the pool started.
+  const std::vector<LossEvent>& losses() const;
+
+  class Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The ftsim-coproc executable beside the running ftsim binary, or the
+/// FTSIM_COPROC environment variable when set.
+std::string defaultCoprocPath();
+
+}  // namespace ftsim::rh_proc

@@ -1,0 +1,171 @@
+// Supervision of real worker processes: spawn, round trips, and recovery from
+// a killed, a frozen, an overrunning worker and a corrupted frame.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/stat.h>
+
+#include <thread>
+
+#include "ftsim/rh_proc/worker_pool.h"
+
+namespace ftsim::rh_proc {
+namespace {
+
+using coproc::Bytes;
+using coproc::JobKind;
+
+const std::string kCoproc = FTSIM_BINARY_DIR "/bin/ftsim-coproc";
+
+JobRequest echo(int slot, std::string text, std::uint32_t hold_ms = 0) {
+  return {slot, JobKind::kEcho, coproc::encodeEchoJob({hold_ms, Bytes(text.begin(), text.end())}),
+          std::chrono::milliseconds(hold_ms)};
+}
+
+std::string text(const JobOutcome& o) { return {o.result.body.begin(), o.result.body.end()}; }
+
+// Does `action` on a worker after `delay`, from another thread, while the
+// pool's event loop runs on this one.
+std::thread later(std::chrono::milliseconds delay, std::function<void()> action) {
+  return std::thread([=] {
+    std::this_thread::sleep_for(delay);
+    action();
+  });
+}
+
+TEST(WorkerPool, SpawnsWorkersAsSeparateProcessesInAPrivateDirectory) {
+  WorkerPool pool(kCoproc, {"ppc7455-1000", "ppc7455-1000"});
+  pool.start();
+  EXPECT_GT(pool.pid(0), 0);
+  EXPECT_NE(pool.pid(0), pool.pid(1));
+  EXPECT_NE(pool.pid(0), ::getpid());
+  struct stat st {};
+  ASSERT_EQ(::stat(pool.runtimeDir().c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0700u);
+  const auto out = pool.run({echo(0, "left"), echo(1, "right"), echo(0, "again")});
+  ASSERT_EQ(out.size(), 3u);
+  for (const auto& o : out) {
+    EXPECT_TRUE(o.completed);
+    EXPECT_EQ(o.attempts, 1);
+    EXPECT_TRUE(o.losses.empty());
+  }
+  EXPECT_EQ(text(out[0]), "left");
+  EXPECT_EQ(text(out[1]), "right");
+  EXPECT_EQ(text(out[2]), "again");
+}
+
+TEST(WorkerPool, RemovesItsRuntimeDirectory) {
+  std::string dir;
+  {
+    WorkerPool pool(kCoproc, {"x86"});
+    pool.start();
+    dir = pool.runtimeDir();
+  }
+  struct stat st {};
+  EXPECT_NE(::stat(dir.c_str(), &st), 0);
+}
+
+TEST(WorkerPool, WorkerKilledMidJobIsReplacedAndTheJobRedone) {
+  WorkerPool pool(kCoproc, {"g4"});
+  pool.start();
+  const pid_t victim = pool.pid(0);
+  auto killer = later(std::chrono::milliseconds(200), [victim] { ::kill(victim, SIGKILL); });
+  const auto out = pool.run({echo(0, "survives", 800)});
+  killer.join();
+  ASSERT_TRUE(out[0].completed);
+  EXPECT_EQ(text(out[0]), "survives");
+  EXPECT_EQ(out[0].attempts, 2);
+  ASSERT_EQ(out[0].losses.size(), 1u);
+  EXPECT_TRUE(out[0].losses[0].cause == LossCause::kExited ||
+              out[0].losses[0].cause == LossCause::kEof);
+  EXPECT_NE(pool.pid(0), victim);
+  EXPECT_EQ(pool.spawned(), 2);
+  // The replacement keeps working.
+  EXPECT_EQ(text(pool.run({echo(0, "next")})[0]), "next");
+}
+
+TEST(WorkerPool, FrozenWorkerMissesHeartbeatsAndIsReplaced) {
+  SupervisionParams p;
+  p.heartbeat_interval_ms = 50;
+  p.heartbeat_misses = 4;
+  WorkerPool pool(kCoproc, {"g4"}, p);
+  pool.start();
+  const pid_t victim = pool.pid(0);
+  auto freezer = later(std::chrono::milliseconds(100), [victim] { ::kill(victim, SIGSTOP); });
+  const auto out = pool.run({echo(0, "thawed", 600)});
+  freezer.join();
+  ASSERT_TRUE(out[0].completed);
+  EXPECT_EQ(text(out[0]), "thawed");
+  ASSERT_EQ(out[0].losses.size(), 1u);
+  EXPECT_EQ(out[0].losses[0].cause, LossCause::kHung);
+  EXPECT_EQ(out[0].losses[0].pid, victim);
+  EXPECT_NE(pool.pid(0), victim);
+}
+
+TEST(WorkerPool, OverrunningJobHitsItsDeadlineAndIsLostAfterBoundedAttempts) {
+  SupervisionParams p;
+  p.min_deadline_ms = 200;
+  p.deadline_margin = 2;
+  p.max_attempts = 2;
+  WorkerPool pool(kCoproc, {"g4"}, p);
+  pool.start();
+  JobRequest slow = echo(0, "slow", 5000);
+  slow.expected_host = std::chrono::milliseconds(10);  // deadline max(200, 10 x 2) ms
+  const auto out = pool.run({slow});
+  EXPECT_FALSE(out[0].completed);
+  EXPECT_EQ(out[0].attempts, 2);
+  ASSERT_EQ(out[0].losses.size(), 2u);
+  EXPECT_EQ(out[0].losses[0].cause, LossCause::kDeadline);
+  // The pool recovers: a quick job still works.
+  EXPECT_EQ(text(pool.run({echo(0, "quick")})[0]), "quick");
+}
+
+// Flips one payload bit of the first job frame sent to the worker — a bit
+// upset on the bus, after the CRC was computed.
+class CorruptFirstJob : public coproc::ChannelWrapper {
+ public:
+  using ChannelWrapper::ChannelWrapper;
+  void sendEncoded(Bytes frame) override {
+    const auto type = static_cast<coproc::MessageType>(frame[6] | frame[7] << 8);
+    if (type == coproc::MessageType::kJob && !done_) {
+      frame[coproc::kHeaderSize + 3] ^= 0x20;
+      done_ = true;
+    }
+    ChannelWrapper::sendEncoded(std::move(frame));
+  }
+
+ private:
+  bool done_ = false;
+};
+
+TEST(WorkerPool, CorruptedFrameIsRejectedAndTheJobResent) {
+  int wrapped = 0;
+  WorkerPool pool(kCoproc, {"g4"}, {}, [&](int, std::shared_ptr<coproc::Channel> ch) {
+    ++wrapped;
+    return wrapped == 1 ? std::make_shared<CorruptFirstJob>(ch) : ch;
+  });
+  pool.start();
+  const auto out = pool.run({echo(0, "intact payload")});
+  ASSERT_TRUE(out[0].completed);
+  EXPECT_EQ(text(out[0]), "intact payload");
+  EXPECT_EQ(out[0].attempts, 2);
+  ASSERT_EQ(out[0].losses.size(), 1u);
+  EXPECT_EQ(pool.spawned(), 2);
+}
+
+TEST(WorkerPool, MissingWorkerBinaryFailsToStart) {
+  WorkerPool pool("/nonexistent/ftsim-coproc", {"g4"});
+  EXPECT_THROW(pool.start(), std::runtime_error);
+}
+
+TEST(WorkerPool, BadJobIsRejectedByTheWorkerNotFatal) {
+  WorkerPool pool(kCoproc, {"g4"});
+  pool.start();
+  JobRequest bad{0, JobKind::kEcho, Bytes{1, 2}, {}};
+  const auto out = pool.run({bad});
+  ASSERT_TRUE(out[0].completed);
+  EXPECT_EQ(out[0].result.status, coproc::JobStatus::kRejected);
+  EXPECT_TRUE(out[0].losses.empty());
+}
+
+}  // namespace
+}  // namespace ftsim::rh_proc
