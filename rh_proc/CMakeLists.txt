@@ -5,11 +5,12 @@ ftsim_library(rh_proc
     src/config.cpp
     src/event_queue.cpp
     src/worker_pool.cpp
+    src/redundancy.cpp
     src/param_yaml.cpp
     src/cli.cpp
     src/cmd_camera.cpp
     src/cmd_config.cpp
-  PUBLIC_DEPS ftsim::base ftsim::vision ftsim::coproc yaml-cpp Boost::program_options
+  PUBLIC_DEPS ftsim::base ftsim::vision ftsim::coproc ftsim::voter yaml-cpp Boost::program_options
   PRIVATE_DEPS spdlog::spdlog)
 
 add_executable(ftsim src/main.cpp)

@@ -1,0 +1,155 @@
+// Redundancy policies: how the master gets one trusted answer for a job from
+// unreliable commercial co-processors.
+//
+//   master-only   the rad-hard master runs the job itself
+//   simplex       one co-processor, no check
+//   dmr-temporal  one co-processor runs the job twice; the master compares
+//   dmr-spatial   two co-processors run it in parallel; the master compares
+//   tmr           three co-processors; the master takes the majority
+//
+// Replicas agree when the XXH3-128 digests of their canonical result
+// encodings are equal (same code, same ISA), or — in tolerant mode, for
+// heterogeneous co-processors — when a job-specific comparison says so. On a
+// mismatch or a lost replica the policy retries (bounded), adds a replica and
+// votes 2 of 3, or falls back to the master, as configured. Every decision is
+// a counted outcome; nothing here throws for a modelled fault.
+//
+// Single-threaded.
+#pragma once
+
+#include <array>
+#include <functional>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "ftsim/base/params.h"
+#include "ftsim/coproc/jobs.h"
+#include "ftsim/rh_proc/worker_pool.h"
+#include "ftsim/voter/vote.h"
+
+namespace ftsim::rh_proc {
+
+enum class Policy : std::uint8_t { kMasterOnly, kSimplex, kDmrTemporal, kDmrSpatial, kTmr };
+std::span<const EnumName<Policy>> enumNames(Policy);
+
+/// What to do when replicas disagree or too few come back.
+enum class Recovery : std::uint8_t {
+  kRetry,           ///< run the whole round again (bounded by max-retries)
+  kAddReplica,      ///< run one more replica and vote 2 of 3
+  kFallbackMaster,  ///< let the rad-hard master run the job
+};
+std::span<const EnumName<Recovery>> enumNames(Recovery);
+
+/// Replicas needed by a policy (0 for master-only) and on how many distinct
+/// co-processors they run.
+int replicasOf(Policy p);
+int coprocessorsOf(Policy p);
+
+struct RedundancyParams {
+  Policy policy = Policy::kDmrSpatial;
+  Recovery on_mismatch = Recovery::kRetry;  ///< replicas disagree
+  Recovery on_lost = Recovery::kRetry;      ///< a replica never came back
+  int max_retries = 2;                      ///< extra rounds before falling back, 0..10
+  bool tolerant = false;                    ///< compare with the job's tolerance, not digests
+
+  template <class V>
+  void visit(V& v) {
+    v("policy", policy, "", "master-only, simplex, dmr-temporal, dmr-spatial or tmr");
+    v("on-mismatch", on_mismatch, "", "retry, add-replica or fallback-master");
+    v("on-lost", on_lost, "", "retry, add-replica or fallback-master");
+    v("max-retries", max_retries, "", "extra rounds before falling back to the master; 0..10");
+    v("tolerant", tolerant, "", "compare replicas within tolerance instead of bit-exactly");
+  }
+  ParamCheck validate() const;
+};
+
+/// A counted decision of the redundancy layer.
+enum class Decision : std::uint8_t {
+  kAgree,       ///< the replicas of a round agreed (unanimous or majority)
+  kMismatch,    ///< replicas of a round disagreed
+  kOutvoted,    ///< a replica disagreed with the majority
+  kLost,        ///< a replica did not come back (worker lost past its attempts, or rejected)
+  kRetry,       ///< a round was run again
+  kAddReplica,  ///< an extra replica was run for a 2-of-3 vote
+  kFallback,    ///< the master ran the job itself
+  kUnchecked,   ///< a result accepted without comparison (simplex)
+};
+constexpr int kDecisionCount = 8;
+std::string_view toString(Decision d);
+
+struct DecisionCounts {
+  std::array<int, kDecisionCount> n{};
+  int& operator[](Decision d) { return n[static_cast<int>(d)]; }
+  int operator[](Decision d) const { return n[static_cast<int>(d)]; }
+  DecisionCounts& operator+=(const DecisionCounts& o) {
+    for (int i = 0; i < kDecisionCount; ++i) n[i] += o.n[i];
+    return *this;
+  }
+};
+
+/// One execution of the job: on a co-processor slot, or on the master (slot −1).
+struct Execution {
+  int slot = -1;
+  std::string processor;
+  int round = 0;              ///< 0 for the first round, +1 per retry
+  bool completed = false;     ///< a result with status ok came back
+  std::size_t bytes_in = 0;   ///< job bytes sent [bytes]
+  std::size_t bytes_out = 0;  ///< result bytes returned [bytes]
+  coproc::Bytes result;       ///< result body (canonical encoding)
+  voter::Digest digest;
+  int attempts = 0;  ///< dispatches the pool made (respawns included)
+  std::vector<LossEvent> losses;
+  double host_ms = 0;  ///< [ms] host time of this execution
+};
+
+struct JobDecision {
+  std::optional<coproc::Bytes> accepted;  ///< the trusted result, if any
+  int accepted_from = -1;                 ///< index into executions
+  std::vector<Execution> executions;
+  DecisionCounts counts;
+};
+
+/// Where replicas run. The real one dispatches to a WorkerPool and runs the
+/// master's own executions in-process; tests script it.
+class ReplicaRunner {
+ public:
+  virtual ~ReplicaRunner() = default;
+  /// Runs the job once per entry of `slots` (same slot twice = one after the
+  /// other); returns one Execution per entry.
+  virtual std::vector<Execution> runOnCoprocessors(coproc::JobKind kind, const coproc::Bytes& body,
+                                                   const std::vector<int>& slots) = 0;
+  /// Runs the job on the master.
+  virtual Execution runOnMaster(coproc::JobKind kind, const coproc::Bytes& body) = 0;
+  virtual int coprocessors() const = 0;
+};
+
+/// Runs jobs on a WorkerPool; master executions run the same executor
+/// in-process.
+class PoolRunner : public ReplicaRunner {
+ public:
+  PoolRunner(WorkerPool& pool, std::string master_processor)
+      : pool_(pool), master_(std::move(master_processor)) {}
+  std::vector<Execution> runOnCoprocessors(coproc::JobKind kind, const coproc::Bytes& body,
+                                           const std::vector<int>& slots) override;
+  Execution runOnMaster(coproc::JobKind kind, const coproc::Bytes& body) override;
+  int coprocessors() const override { return pool_.size(); }
+  /// Expected host time per job kind, learnt from completed jobs (deadlines).
+  std::chrono::milliseconds expected(coproc::JobKind kind) const;
+
+ private:
+  WorkerPool& pool_;
+  std::string master_;
+  std::array<double, 8> expected_ms_{};  // by job kind
+};
+
+/// Decides whether two results of one job agree in tolerant mode.
+using TolerantCompare = std::function<bool(const coproc::Bytes&, const coproc::Bytes&)>;
+
+/// Runs one job under the policy and decides which result to trust.
+JobDecision runRedundant(const RedundancyParams& params, ReplicaRunner& runner,
+                         coproc::JobKind kind, const coproc::Bytes& body,
+                         const TolerantCompare& tolerant = nullptr);
+
+}  // namespace ftsim::rh_proc

@@ -1,0 +1,177 @@
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <deque>
+#include <thread>
+
+#include "ftsim/rh_proc/redundancy.h"
+
+namespace ftsim::rh_proc {
+namespace {
+
+using coproc::Bytes;
+using coproc::JobKind;
+
+Bytes b(std::string s) { return {s.begin(), s.end()}; }
+
+// Answers each co-processor execution from a script ("" = lost) and records
+// the slots asked for; the master always answers "golden".
+class ScriptedRunner : public ReplicaRunner {
+ public:
+  ScriptedRunner(int coprocessors, std::deque<std::string> script)
+      : n_(coprocessors), script_(std::move(script)) {}
+  std::vector<Execution> runOnCoprocessors(JobKind, const Bytes& body,
+                                           const std::vector<int>& slots) override {
+    std::vector<Execution> out;
+    for (const int s : slots) {
+      slots_.push_back(s);
+      EXPECT_FALSE(script_.empty()) << "more executions than scripted";
+      const std::string r = script_.empty() ? "" : script_.front();
+      if (!script_.empty()) script_.pop_front();
+      Execution e;
+      e.slot = s;
+      e.bytes_in = body.size();
+      e.completed = !r.empty();
+      e.result = b(r);
+      out.push_back(e);
+    }
+    return out;
+  }
+  Execution runOnMaster(JobKind, const Bytes&) override {
+    ++master_runs_;
+    Execution e;
+    e.completed = true;
+    e.result = b("golden");
+    return e;
+  }
+  int coprocessors() const override { return n_; }
+
+  int n_;
+  std::deque<std::string> script_;
+  std::vector<int> slots_;
+  int master_runs_ = 0;
+};
+
+std::string accepted(const JobDecision& d) {
+  return d.accepted ? std::string(d.accepted->begin(), d.accepted->end()) : "(none)";
+}
+
+RedundancyParams params(Policy p, Recovery mismatch = Recovery::kRetry, int retries = 2) {
+  RedundancyParams r;
+  r.policy = p;
+  r.on_mismatch = mismatch;
+  r.on_lost = mismatch;
+  r.max_retries = retries;
+  return r;
+}
+
+TEST(Redundancy, MasterOnlyRunsOnTheMaster) {
+  ScriptedRunner r(0, {});
+  const JobDecision d = runRedundant(params(Policy::kMasterOnly), r, JobKind::kEcho, b("job"));
+  EXPECT_EQ(accepted(d), "golden");
+  EXPECT_EQ(r.master_runs_, 1);
+  EXPECT_EQ(d.counts[Decision::kFallback], 0);
+}
+
+TEST(Redundancy, SimplexAcceptsUnchecked) {
+  ScriptedRunner r(1, {"fast"});
+  const JobDecision d = runRedundant(params(Policy::kSimplex), r, JobKind::kEcho, b("job"));
+  EXPECT_EQ(accepted(d), "fast");
+  EXPECT_EQ(d.counts[Decision::kUnchecked], 1);
+}
+
+TEST(Redundancy, TemporalRunsTwiceOnOneCoprocessorSpatialOnTwo) {
+  ScriptedRunner t(1, {"x", "x"});
+  const JobDecision dt = runRedundant(params(Policy::kDmrTemporal), t, JobKind::kEcho, b("job"));
+  EXPECT_EQ(t.slots_, (std::vector<int>{0, 0}));
+  EXPECT_EQ(dt.counts[Decision::kAgree], 1);
+  ScriptedRunner s(2, {"x", "x"});
+  runRedundant(params(Policy::kDmrSpatial), s, JobKind::kEcho, b("job"));
+  EXPECT_EQ(s.slots_, (std::vector<int>{0, 1}));
+}
+
+TEST(Redundancy, MismatchIsRetriedThenAccepted) {
+  ScriptedRunner r(2, {"x", "flipped", "x", "x"});
+  const JobDecision d = runRedundant(params(Policy::kDmrSpatial), r, JobKind::kEcho, b("job"));
+  EXPECT_EQ(accepted(d), "x");
+  EXPECT_EQ(d.counts[Decision::kMismatch], 1);
+  EXPECT_EQ(d.counts[Decision::kRetry], 1);
+  EXPECT_EQ(d.counts[Decision::kAgree], 1);
+  EXPECT_EQ(d.executions.size(), 4u);
+  EXPECT_EQ(d.executions[2].round, 1);
+}
+
+TEST(Redundancy, BoundedRetriesThenFallBackToTheMaster) {
+  ScriptedRunner r(2, {"a", "b", "c", "d"});
+  const JobDecision d =
+      runRedundant(params(Policy::kDmrSpatial, Recovery::kRetry, 1), r, JobKind::kEcho, b("j"));
+  EXPECT_EQ(accepted(d), "golden");
+  EXPECT_EQ(d.counts[Decision::kMismatch], 2);
+  EXPECT_EQ(d.counts[Decision::kRetry], 1);
+  EXPECT_EQ(d.counts[Decision::kFallback], 1);
+  EXPECT_EQ(r.master_runs_, 1);
+}
+
+TEST(Redundancy, AddReplicaVotesTwoOfThree) {
+  ScriptedRunner r(2, {"x", "flipped", "x"});
+  const JobDecision d =
+      runRedundant(params(Policy::kDmrSpatial, Recovery::kAddReplica), r, JobKind::kEcho, b("j"));
+  EXPECT_EQ(accepted(d), "x");
+  EXPECT_EQ(d.counts[Decision::kAddReplica], 1);
+  EXPECT_EQ(d.counts[Decision::kOutvoted], 1);
+  EXPECT_EQ(r.master_runs_, 0);
+}
+
+TEST(Redundancy, TmrOutvotesOneBadReplica) {
+  ScriptedRunner r(3, {"x", "x", "bad"});
+  const JobDecision d = runRedundant(params(Policy::kTmr), r, JobKind::kEcho, b("j"));
+  EXPECT_EQ(accepted(d), "x");
+  EXPECT_EQ(r.slots_, (std::vector<int>{0, 1, 2}));
+  EXPECT_EQ(d.counts[Decision::kAgree], 1);
+  EXPECT_EQ(d.counts[Decision::kOutvoted], 1);
+}
+
+TEST(Redundancy, LostReplicaFallsBackWhenConfigured) {
+  ScriptedRunner r(2, {"x", ""});
+  RedundancyParams p = params(Policy::kDmrSpatial);
+  p.on_lost = Recovery::kFallbackMaster;
+  const JobDecision d = runRedundant(p, r, JobKind::kEcho, b("j"));
+  EXPECT_EQ(accepted(d), "golden");
+  EXPECT_EQ(d.counts[Decision::kLost], 1);
+  EXPECT_EQ(d.counts[Decision::kFallback], 1);
+}
+
+TEST(Redundancy, TolerantModeUsesTheJobComparison) {
+  ScriptedRunner r(2, {"x1", "x2"});
+  RedundancyParams p = params(Policy::kDmrSpatial);
+  p.tolerant = true;
+  const TolerantCompare sameFirstByte = [](const Bytes& a, const Bytes& c) { return a[0] == c[0]; };
+  const JobDecision d = runRedundant(p, r, JobKind::kEcho, b("j"), sameFirstByte);
+  EXPECT_EQ(d.counts[Decision::kAgree], 1);
+  EXPECT_EQ(accepted(d), "x1");
+}
+
+TEST(Redundancy, RealWorkersAgreeAndSurviveAKill) {
+  WorkerPool pool(FTSIM_BINARY_DIR "/bin/ftsim-coproc", {"g4", "g4"});
+  pool.start();
+  PoolRunner runner(pool, "rad750-133");
+  const Bytes job = coproc::encodeEchoJob({300, b("nav")});
+  const pid_t victim = pool.pid(1);
+  std::thread killer([victim] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    ::kill(victim, SIGKILL);
+  });
+  const JobDecision d = runRedundant(params(Policy::kDmrSpatial), runner, JobKind::kEcho, job);
+  killer.join();
+  EXPECT_EQ(accepted(d), "nav");
+  EXPECT_EQ(d.counts[Decision::kAgree], 1);
+  ASSERT_EQ(d.executions.size(), 2u);
+  EXPECT_EQ(d.executions[1].losses.size(), 1u);
+  EXPECT_EQ(d.executions[1].attempts, 2);
+  const JobDecision m = runRedundant(params(Policy::kMasterOnly), runner, JobKind::kEcho, job);
+  EXPECT_EQ(accepted(m), "nav");
+  EXPECT_EQ(m.executions[0].slot, -1);
+}
+
+}  // namespace
+}  // namespace ftsim::rh_proc
