@@ -6,6 +6,9 @@ ftsim_library(rh_proc
     src/event_queue.cpp
     src/worker_pool.cpp
     src/redundancy.cpp
+    src/processor_model.cpp
+    src/calibration.cpp
+    src/job_timing.cpp
     src/param_yaml.cpp
     src/cli.cpp
     src/cmd_camera.cpp
