@@ -1,0 +1,160 @@
+// One GESTALT step: the stages in order, and the canonical result encoding.
+#include "ftsim/nav/gestalt.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <string>
+
+#include "ftsim/base/errors.h"
+#include "internal.h"
+
+namespace ftsim::nav {
+
+std::string_view stageKey(GestaltStage s) {
+  switch (s) {
+    case GestaltStage::kInit:
+      return "init";
+    case GestaltStage::kXyzMap:
+      return "xyz_map";
+    case GestaltStage::kAddToGrid:
+      return "add_to_grid";
+    case GestaltStage::kFitPlanes:
+      return "fit_planes";
+    case GestaltStage::kTraversability:
+      return "traversability";
+    case GestaltStage::kArcCreation:
+      return "arc_creation";
+    case GestaltStage::kPathVotes:
+      return "path_votes";
+  }
+  return "?";
+}
+
+std::string_view stageLabel(GestaltStage s) {
+  switch (s) {
+    case GestaltStage::kInit:
+      return "Rover and grid initialization";
+    case GestaltStage::kXyzMap:
+      return "Generating float range XYZ map";
+    case GestaltStage::kAddToGrid:
+      return "Time to add disparity map to grid";
+    case GestaltStage::kFitPlanes:
+      return "Fit planes";
+    case GestaltStage::kTraversability:
+      return "Traversability analysis";
+    case GestaltStage::kArcCreation:
+      return "Time for arc creation";
+    case GestaltStage::kPathVotes:
+      return "Path votes";
+  }
+  return "?";
+}
+
+namespace {
+
+void checkInputs(const GestaltParams& p, const MapState& m, const vision::Pose& est,
+                 const Eigen::Vector2d& goal) {
+  if (const auto err = p.validate())
+    throw ConfigError("gestalt." + err->key + " = '" + err->value + "': expected " + err->expected);
+  if (!m.consistent() || m.xelts != p.xelts() || m.yelts != p.yelts() || m.x0 != p.x0 ||
+      m.y0 != p.y0 || m.xstep != p.xstep || m.ystep != p.ystep)
+    throw InputError("GESTALT map state (" + std::to_string(m.xelts) + " x " +
+                     std::to_string(m.yelts) + " cells of " + std::to_string(m.xstep) + " x " +
+                     std::to_string(m.ystep) + " m) does not match the grid parameters (" +
+                     std::to_string(p.xelts()) + " x " + std::to_string(p.yelts()) + " cells of " +
+                     std::to_string(p.xstep) + " x " + std::to_string(p.ystep) +
+                     " m); expected a map made by initMap with the same parameters");
+  const double pose[] = {est.x, est.y, est.z, est.roll, est.pitch, est.yaw};
+  for (const double v : pose)
+    if (!std::isfinite(v)) throw InputError("GESTALT pose estimate is not finite");
+  if (!std::isfinite(goal.x()) || !std::isfinite(goal.y()))
+    throw InputError("GESTALT goal is not finite");
+}
+
+GestaltOutput step(const GestaltParams& p, MapState map, std::span<const Eigen::Vector3f> points,
+                   const vision::Pose& est, const Eigen::Vector2d& goal) {
+  GestaltOutput out;
+  detail::StageTimer timer(&out.host_ms);
+  GestaltWorkCounts& work = out.work;
+
+  detail::recentreMap(p, map, est.x, est.y, work);
+  timer.lap(GestaltStage::kInit);
+
+  // Points to the map frame and into the grid, a chunk at a time (the
+  // chunk stays in L1 cache; each half is timed as its own stage).
+  {
+    const detail::MapFrame frame(map, est);
+    std::vector<std::uint8_t> touched(map.cellCount(), 0);
+    constexpr std::size_t kChunk = 2048;
+    std::array<detail::MapPoint, kChunk> chunk;
+    for (std::size_t at = 0; at < points.size(); at += kChunk) {
+      const std::size_t n = std::min(kChunk, points.size() - at);
+      frame.transform(points.subspan(at, n), chunk.data());
+      timer.lap(GestaltStage::kXyzMap);
+      detail::accumulatePoints(map, {chunk.data(), n}, est.z, touched, work);
+      timer.lap(GestaltStage::kAddToGrid);
+    }
+    work.xyz_points += points.size();
+    detail::ageCells(p, map, touched, work);
+    ++map.cycle;
+    timer.lap(GestaltStage::kAddToGrid);
+  }
+
+  out.analysis = analyseTraversability(p, map, &work, &out.host_ms);
+  timer.restart();  // analyseTraversability charged its own two stages
+
+  detail::voteArcs(p, map, est, goal, out, timer);
+  out.map = std::move(map);
+  return out;
+}
+
+}  // namespace
+
+GestaltOutput gestaltStep(const GestaltParams& params, const MapState& map,
+                          std::span<const Eigen::Vector3f> points, const vision::Pose& estimate,
+                          const Eigen::Vector2d& goal) {
+  checkInputs(params, map, estimate, goal);
+  return step(params, map, points, estimate, goal);
+}
+
+GestaltOutput gestaltStep(const GestaltParams& params, MapState&& map,
+                          std::span<const Eigen::Vector3f> points, const vision::Pose& estimate,
+                          const Eigen::Vector2d& goal) {
+  checkInputs(params, map, estimate, goal);
+  return step(params, std::move(map), points, estimate, goal);
+}
+
+std::vector<std::uint8_t> canonicalBytes(const GestaltOutput& o) {
+  std::vector<std::uint8_t> out = canonicalBytes(o.map);
+  detail::ByteSink s(out);
+  s.putVector(o.analysis.elevation);
+  s.putVector(o.analysis.step);
+  s.putVector(o.analysis.roughness);
+  s.putVector(o.analysis.slope);
+  s.put<std::uint64_t>(o.arcs.size());
+  for (const Arc& a : o.arcs) {
+    s.put(static_cast<std::uint8_t>(a.kind));
+    s.put(a.curvature);
+    s.put(a.turn);
+  }
+  for (const VoteRow* row : {&o.waypoint, &o.hazard, &o.merged}) {
+    s.putVector(row->goodness);
+    s.putVector(row->certainty);
+  }
+  s.putVector(o.vetoed);
+  s.put(o.eval_length);
+  s.put(o.goal_distance);
+  s.put(o.chosen);
+  s.put(static_cast<std::uint8_t>(o.command.kind));
+  s.put(o.command.curvature);
+  s.put(o.command.length);
+  s.put(o.command.turn);
+  s.put(static_cast<std::uint8_t>(o.safe));
+  s.put(o.best_forward);
+  s.put(static_cast<std::uint8_t>(o.need_rear_images));
+  o.work.visit([&](GestaltStage, const char*, std::uint64_t v) { s.put(v); });
+  return out;
+}
+
+}  // namespace ftsim::nav
