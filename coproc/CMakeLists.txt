@@ -6,8 +6,9 @@ ftsim_library(coproc
     src/crc32c.cpp
     src/frame.cpp
     src/jobs.cpp
+    src/nav_jobs.cpp
     src/worker.cpp
-  PUBLIC_DEPS ftsim::base Boost::headers Threads::Threads
+  PUBLIC_DEPS ftsim::base ftsim::vision ftsim::nav Boost::headers Threads::Threads
   PRIVATE_DEPS spdlog::spdlog)
 
 add_executable(ftsim-coproc src/worker_main.cpp)

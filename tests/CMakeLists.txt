@@ -1,4 +1,6 @@
 add_subdirectory(vision)
+add_subdirectory(world)
+add_subdirectory(nav)
 add_subdirectory(voter)
 add_subdirectory(coproc)
 add_subdirectory(rh_proc)

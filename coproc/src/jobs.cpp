@@ -3,6 +3,9 @@
 #include <chrono>
 #include <thread>
 
+#include "ftsim/base/errors.h"
+#include "ftsim/coproc/nav_jobs.h"
+
 namespace ftsim::coproc {
 
 std::string_view toString(JobKind k) {
@@ -48,11 +51,17 @@ ResultMessage executeJob(std::uint16_t kind, std::span<const std::uint8_t> body)
     switch (static_cast<JobKind>(kind)) {
       case JobKind::kEcho:
         return runEcho(body);
+      case JobKind::kStereo:
+        return {kind, JobStatus::kOk, "", runStereoJob(body)};
+      case JobKind::kGestalt:
+        return {kind, JobStatus::kOk, "", runGestaltJob(body)};
       default:
         return {kind, JobStatus::kRejected, "unknown job kind " + std::to_string(kind), {}};
     }
   } catch (const DecodeError& e) {
     return {kind, JobStatus::kRejected, std::string("malformed job: ") + e.what(), {}};
+  } catch (const InputError& e) {
+    return {kind, JobStatus::kRejected, std::string("invalid job: ") + e.what(), {}};
   } catch (const std::exception& e) {
     return {kind, JobStatus::kFailed, e.what(), {}};
   }

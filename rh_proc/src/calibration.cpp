@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <span>
 
@@ -89,53 +90,91 @@ const WorkVector& workAt(const std::vector<ReferenceWork>& work, int grid_cm) {
 }
 
 struct Point {
-  double calls, units, t;
+  std::array<double, kMeasures> x;  // calls, units, units2
+  double t;
 };
 
-// argmin Σ ((a·calls + b·units − t)/t)² with a, b ≥ 0.
-RowCost fitRow(const std::vector<Point>& pts) {
-  auto fitOne = [&](bool use_calls) {
-    double num = 0, den = 0;
-    for (const auto& p : pts) {
-      const double x = (use_calls ? p.calls : p.units) / p.t;
-      num += x;  // Σ x·1 (the target is t/t = 1)
-      den += x * x;
-    }
-    return den > 0 ? num / den : 0.0;
-  };
-  auto relErr = [&](RowCost c) {
-    double e = 0;
-    for (const auto& p : pts) {
-      const double r = (c[0] * p.calls + c[1] * p.units - p.t) / p.t;
-      e += r * r;
-    }
-    return e;
-  };
-  // Per-unit only (cost proportional to work) is the preferred form; a fixed
-  // per-call part is added only where it fits markedly better.
-  RowCost best{0, fitOne(false)};
-  bool units_vary = false;
+// Solves the normal equations of min Σ((x·c − t)/t)² over the measures in
+// `use` (others fixed at 0); false if singular.
+bool solveSubset(const std::vector<Point>& pts, const std::array<bool, kMeasures>& use,
+                 RowCost* out) {
+  std::vector<std::size_t> idx;
+  for (std::size_t k = 0; k < kMeasures; ++k)
+    if (use[k]) idx.push_back(k);
+  const std::size_t m = idx.size();
+  double a[kMeasures][kMeasures + 1] = {};
   for (const auto& p : pts)
-    units_vary = units_vary || std::abs(p.units - pts[0].units) > 1e-9 * std::abs(p.units);
-  if (!units_vary || pts.size() < 2) return best;
-  // Full 2×2 weighted least squares.
-  double s11 = 0, s12 = 0, s22 = 0, r1 = 0, r2 = 0;
+    for (std::size_t i = 0; i < m; ++i) {
+      const double xi = p.x[idx[i]] / p.t;
+      for (std::size_t j = 0; j < m; ++j) a[i][j] += xi * p.x[idx[j]] / p.t;
+      a[i][m] += xi;  // the target t/t = 1
+    }
+  // Gaussian elimination with partial pivoting.
+  for (std::size_t c = 0; c < m; ++c) {
+    std::size_t piv = c;
+    for (std::size_t r = c + 1; r < m; ++r)
+      if (std::abs(a[r][c]) > std::abs(a[piv][c])) piv = r;
+    if (std::abs(a[piv][c]) < 1e-300) return false;
+    for (std::size_t k = 0; k <= m; ++k) std::swap(a[c][k], a[piv][k]);
+    for (std::size_t r = 0; r < m; ++r) {
+      if (r == c) continue;
+      const double f = a[r][c] / a[c][c];
+      for (std::size_t k = c; k <= m; ++k) a[r][k] -= f * a[c][k];
+    }
+  }
+  *out = RowCost{};
+  for (std::size_t i = 0; i < m; ++i) (*out)[idx[i]] = a[i][m] / a[i][i];
+  return true;
+}
+
+double relError(const std::vector<Point>& pts, const RowCost& c) {
+  double e = 0;
   for (const auto& p : pts) {
-    const double x1 = p.calls / p.t, x2 = p.units / p.t;
-    s11 += x1 * x1;
-    s12 += x1 * x2;
-    s22 += x2 * x2;
-    r1 += x1;
-    r2 += x2;
+    double model = 0;
+    for (std::size_t k = 0; k < kMeasures; ++k) model += c[k] * p.x[k];
+    e += (model - p.t) * (model - p.t) / (p.t * p.t);
   }
-  const double det = s11 * s22 - s12 * s12;
-  std::vector<RowCost> candidates = {best, RowCost{fitOne(true), 0}};
-  if (std::abs(det) > 1e-300) {
-    const RowCost full{(r1 * s22 - r2 * s12) / det, (s11 * r2 - s12 * r1) / det};
-    if (full[0] >= 0 && full[1] >= 0) candidates.push_back(full);
+  return e;
+}
+
+// Non-negative least squares on relative error, by trying every subset of
+// the measures a row has (at most 3). A measure that does not vary over the
+// points cannot be told apart from the per-call cost, so the per-unit form
+// wins there; among feasible fits, fewer coefficients are kept unless more
+// reduce the error by a fifth.
+RowCost fitRow(const std::vector<Point>& pts) {
+  std::array<bool, kMeasures> present{};
+  for (const auto& p : pts)
+    for (std::size_t k = 0; k < kMeasures; ++k) present[k] = present[k] || p.x[k] != 0;
+  RowCost best{};
+  double best_err = std::numeric_limits<double>::infinity();
+  int best_size = 0;
+  // Subsets in order of size, the per-unit measures first.
+  const std::array<std::array<bool, kMeasures>, 7> subsets = {{{false, true, false},
+                                                               {false, false, true},
+                                                               {true, false, false},
+                                                               {false, true, true},
+                                                               {true, true, false},
+                                                               {true, false, true},
+                                                               {true, true, true}}};
+  for (const auto& use : subsets) {
+    int size = 0;
+    bool ok = true;
+    for (std::size_t k = 0; k < kMeasures; ++k) {
+      ok = ok && (!use[k] || present[k]);
+      size += use[k];
+    }
+    if (!ok || static_cast<std::size_t>(size) > pts.size()) continue;
+    RowCost c;
+    if (!solveSubset(pts, use, &c)) continue;
+    if (std::any_of(c.begin(), c.end(), [](double v) { return v < 0; })) continue;
+    const double e = relError(pts, c);
+    if (best_size == 0 || (size > best_size ? e < 0.8 * best_err - 1e-12 : e < best_err - 1e-12)) {
+      best = c;
+      best_err = e;
+      best_size = size;
+    }
   }
-  for (const auto& c : candidates)
-    if (relErr(c) < 0.8 * relErr(best)) best = c;
   return best;
 }
 
@@ -177,9 +216,7 @@ std::vector<FittedProcessor> fitTables(const std::vector<ReferenceWork>& work) {
       const int gs[3] = {50, 20, 10};
       for (int i = 0; i < 3; ++i) {
         if (ts[i] < 0 || ts[i] < table.resolution || ts[i] == 0) continue;
-        const WorkVector& w = workAt(work, gs[i]);
-        const auto r = static_cast<std::size_t>(l.row);
-        pts.push_back({w.calls[r], w.units[r], ts[i]});
+        pts.push_back({workAt(work, gs[i])[l.row], ts[i]});
       }
       if (pts.empty()) continue;
       f.costs[l.row] = fitRow(pts);
@@ -191,7 +228,7 @@ std::vector<FittedProcessor> fitTables(const std::vector<ReferenceWork>& work) {
   // Borrow untimed rows: from the Table 3 peers first, then from the R3000.
   const WorkVector& w20 = workAt(work, 20);
   auto rowTime = [&](const FittedProcessor& f, std::size_t r) {
-    return f.costs.row[r][0] * w20.calls[r] + f.costs.row[r][1] * w20.units[r];
+    return ProcessorModel{{}, f.costs}.rowSeconds(static_cast<Row>(r), w20);
   };
   for (std::size_t p = 0; p < fits.size(); ++p) {
     for (std::size_t r = 0; r < kRowCount; ++r) {
@@ -205,7 +242,8 @@ std::vector<FittedProcessor> fitTables(const std::vector<ReferenceWork>& work) {
         if (ratios.empty()) continue;
         std::nth_element(ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
         const double ratio = ratios[ratios.size() / 2];
-        fits[p].costs.row[r] = {fits[q].costs.row[r][0] * ratio, fits[q].costs.row[r][1] * ratio};
+        for (std::size_t k = 0; k < kMeasures; ++k)
+          fits[p].costs.row[r][k] = fits[q].costs.row[r][k] * ratio;
         fits[p].borrowed.push_back(static_cast<Row>(r));
         break;
       }

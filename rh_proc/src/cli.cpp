@@ -89,7 +89,8 @@ int runCommand(const CommandSpec& spec, const std::vector<std::string>& rest, st
   po::variables_map vm;
   try {
     po::store(po::command_line_parser(rest).options(desc).run(), vm);
-    po::notify(vm);
+    // --help works without the command's required options.
+    if (!vm["help"].as<bool>()) po::notify(vm);
   } catch (const po::unknown_option& e) {
     std::string opt = e.get_option_name();
     const std::string near = nearestSpelling(opt, longOptionNames(desc));
@@ -125,7 +126,8 @@ int runCommand(const CommandSpec& spec, const std::vector<std::string>& rest, st
 
 std::vector<CommandSpec> allCommands() {
   std::vector<CommandSpec> all;
-  for (auto group : {cameraCommands(), configCommands()})
+  for (auto group : {cameraCommands(), configCommands(), stereoCommands(), worldCommands(),
+                     traverseCommands(), calibrateCommands(), throughputCommands()})
     for (auto& c : group) all.push_back(std::move(c));
   return all;
 }

@@ -44,8 +44,11 @@ ParamCheck ProcessorSpec::validate() const {
 }
 
 double ProcessorModel::rowSeconds(Row r, const WorkVector& w) const {
-  const auto i = static_cast<std::size_t>(r);
-  return costs.row[i][0] * w.calls[i] + costs.row[i][1] * w.units[i];
+  const auto& c = costs[r];
+  const auto& n = w[r];
+  double t = 0;
+  for (std::size_t k = 0; k < kMeasures; ++k) t += c[k] * n[k];
+  return t;
 }
 
 double ProcessorModel::seconds(const WorkVector& w) const {
@@ -110,7 +113,7 @@ std::map<std::string, ProcessorModel> loadProcessors(const std::string& dir) {
       const ProcessorModel& base = resolve(s.derive.from, seen);
       for (const Row r : allRows()) {
         const double f = s.derive.speedup * (isStereoRow(r) ? s.derive.stereo_speedup : 1.0);
-        m.costs[r] = {base.costs[r][0] / f, base.costs[r][1] / f};
+        for (std::size_t k = 0; k < kMeasures; ++k) m.costs[r][k] = base.costs[r][k] / f;
       }
     }
     return out.emplace(name, std::move(m)).first->second;

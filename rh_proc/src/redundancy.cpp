@@ -101,10 +101,11 @@ std::vector<Execution> PoolRunner::runOnCoprocessors(coproc::JobKind kind,
   return ex;
 }
 
-Execution PoolRunner::runOnMaster(coproc::JobKind kind, const coproc::Bytes& body) {
+Execution executeOnMaster(coproc::JobKind kind, const coproc::Bytes& body,
+                          const std::string& master) {
   Execution e;
   e.slot = -1;
-  e.processor = master_;
+  e.processor = master;
   e.bytes_in = body.size();
   const auto t0 = std::chrono::steady_clock::now();
   coproc::ResultMessage r = coproc::executeJob(static_cast<std::uint16_t>(kind), body);
@@ -116,6 +117,10 @@ Execution PoolRunner::runOnMaster(coproc::JobKind kind, const coproc::Bytes& bod
     e.bytes_out = e.result.size();
   }
   return e;
+}
+
+Execution PoolRunner::runOnMaster(coproc::JobKind kind, const coproc::Bytes& body) {
+  return executeOnMaster(kind, body, master_);
 }
 
 std::chrono::milliseconds PoolRunner::expected(coproc::JobKind kind) const {

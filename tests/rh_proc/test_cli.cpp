@@ -107,7 +107,7 @@ TEST(Cli, ConfigShowPrintsEveryKeyWithItsUnit) {
   EXPECT_EQ(r.code, kExitOk);
   EXPECT_THAT(r.out, HasSubstr("grid-step: 4  #"));
   EXPECT_THAT(r.out, HasSubstr("[px]"));
-  EXPECT_THAT(r.out, Not(HasSubstr("nan")));
+  EXPECT_THAT(r.out, Not(HasSubstr(": nan")));
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 //   std::cout << JsonLine().add("case", "render_pair_512").add("ms", 41.2) << "\n";
 #pragma once
 
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -47,18 +48,13 @@ inline std::string jsonQuote(std::string_view s) {
   return out + "\"";
 }
 
-/// A number as JSON: shortest round-trip form; non-finite values become null.
+/// A number as JSON: the shortest text that reads back identically
+/// (std::to_chars); non-finite values become null.
 inline std::string jsonNumber(double v) {
   if (!std::isfinite(v)) return "null";
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  // Prefer the shortest representation that reads back identically.
-  for (int prec = 1; prec < 17; ++prec) {
-    char shorter[40];
-    std::snprintf(shorter, sizeof shorter, "%.*g", prec, v);
-    if (std::strtod(shorter, nullptr) == v) return shorter;
-  }
-  return buf;
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
 }
 
 class JsonLine {

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "ftsim/rh_proc/processor_model.h"
+#include "ftsim/rh_proc/traverse.h"
 
 namespace ftsim::rh_proc {
 
@@ -60,6 +61,17 @@ struct CalibrationRow {
   double model_s = 0;
   double err_pct = 0;  ///< 100·(model − paper)/paper; NaN where the paper says 0
 };
+
+/// The reference scene: the default scenario's first view through the
+/// traverse's stereo pair, reduced by the pyramid to 128 × 128 as in Table 2,
+/// and one GESTALT step on a 9 × 9 m grid at each of 50, 20 and 10 cm cells
+/// (Table 3). Deterministic.
+std::vector<ReferenceWork> referenceWork(const world::WorldParams& world,
+                                         const TraverseParams& traverse,
+                                         const nav::GestaltParams& gestalt);
+
+/// The processor file of a fitted table processor (what --write writes).
+std::string calibratedProcessorFile(const std::string& name, const FittedProcessor& fit);
 
 /// Paper vs model for every timed row and total of the tables.
 std::vector<CalibrationRow> compareWithTables(const std::vector<FittedProcessor>& fits,

@@ -59,5 +59,10 @@ int runCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
 // Command groups (one file each under rh_proc/src/).
 std::vector<CommandSpec> cameraCommands();
 std::vector<CommandSpec> configCommands();
+std::vector<CommandSpec> stereoCommands();
+std::vector<CommandSpec> worldCommands();
+std::vector<CommandSpec> traverseCommands();
+std::vector<CommandSpec> calibrateCommands();
+std::vector<CommandSpec> throughputCommands();
 
 }  // namespace ftsim::rh_proc

@@ -9,6 +9,12 @@
 #include <vector>
 
 #include "ftsim/base/params.h"
+#include "ftsim/nav/gestalt_params.h"
+#include "ftsim/rh_proc/throughput.h"
+#include "ftsim/rh_proc/traverse.h"
+#include "ftsim/rh_proc/worker_pool.h"
+#include "ftsim/vision/stereo_params.h"
+#include "ftsim/world/world_params.h"
 
 namespace ftsim::rh_proc {
 
@@ -37,10 +43,22 @@ struct CameraCheckParams {
 
 struct Config {
   CameraCheckParams camera_check;
+  vision::StereoParams stereo;
+  nav::GestaltParams gestalt;
+  world::WorldParams world;
+  TraverseParams traverse;
+  SupervisionParams supervision;
+  ThroughputParams throughput;
 
   template <class V>
   void visit(V& v) {
     v.section("camera-check", camera_check, "camera-model self-check (ftsim camera check)");
+    v.section("stereo", stereo, "the JPL stereo pipeline (seed section 2 steps 1-7; ftsim stereo)");
+    v.section("gestalt", gestalt, "GESTALT navigation (seed Table 1)");
+    v.section("world", world, "the simulated rover: body, slip, cameras, rendering (ground truth)");
+    v.section("traverse", traverse, "the closed navigation loop (ftsim traverse)");
+    v.section("supervision", supervision, "how the master supervises its co-processor workers");
+    v.section("throughput", throughput, "throughput vs redundancy (ftsim throughput)");
   }
   /// The first violated constraint, with its full key path.
   ParamCheck validate() const;

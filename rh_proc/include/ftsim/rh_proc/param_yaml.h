@@ -17,6 +17,7 @@
 #include <array>
 #include <charconv>
 #include <cmath>
+#include <concepts>
 #include <limits>
 #include <map>
 #include <optional>
@@ -61,6 +62,12 @@ template <class T>
 struct IsArray : std::false_type {};
 template <class T, std::size_t N>
 struct IsArray<std::array<T, N>> : std::true_type {};
+
+/// A parameter struct (has visit() and validate()), possibly inside a list.
+template <class T>
+concept ParamStruct = std::is_class_v<T> && requires(const T& t) {
+  { t.validate() } -> std::same_as<ParamCheck>;
+};
 
 template <class E>
 concept ConfigEnum = std::is_enum_v<E> && requires(E e) {
@@ -200,6 +207,9 @@ class YamlReader {
       fail(key_path, n,
            "one of: " + detail::enumChoices<T>() +
                (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+    } else if constexpr (detail::ParamStruct<T>) {
+      if (!n.IsMap()) fail(key_path, n, "a mapping of keys to values");
+      YamlReader(origins_, key_path, n).read(field);
     } else if constexpr (detail::IsVector<T>::value) {
       using E = typename T::value_type;
       T out;
@@ -249,10 +259,20 @@ class YamlWriter {
 
   template <class T>
   void operator()(const char* key, const T& field, const char* unit, const char* doc) {
-    os_ << std::string(indent_, ' ') << key << ": " << text(field);
-    os_ << "  # " << doc;
-    if (unit[0]) os_ << " [" << unit << "]";
-    os_ << "\n";
+    if constexpr (isStructList<T>()) {
+      // A list of structs: one indented mapping per element.
+      os_ << std::string(indent_, ' ') << key << ":  # " << doc << "\n";
+      for (auto element : field) {
+        os_ << std::string(indent_ + 2, ' ') << "-\n";
+        YamlWriter w(os_, indent_ + 4);
+        element.visit(w);
+      }
+    } else {
+      os_ << std::string(indent_, ' ') << key << ": " << text(field);
+      os_ << "  # " << doc;
+      if (unit[0]) os_ << " [" << unit << "]";
+      os_ << "\n";
+    }
   }
 
   template <class T>
@@ -263,6 +283,12 @@ class YamlWriter {
   }
 
  private:
+  template <class T>
+  static constexpr bool isStructList() {
+    if constexpr (detail::IsVector<T>::value) return detail::ParamStruct<typename T::value_type>;
+    return false;
+  }
+
   template <class T>
   static std::string text(const T& v) {
     if constexpr (std::is_same_v<T, bool>) {

@@ -7,7 +7,8 @@
 //
 //   t = Σ_row  per_call[row] × calls[row] + per_unit[row] × units[row]
 //
-// Costs of the RAD6000 20 MHz, Sparc 300 MHz and Pentium III 500 MHz are
+// ( to two units per row: t_row = per_call·calls + per_unit·units +
+// per_unit2·units2). Costs of the RAD6000 20 MHz, Sparc 300 MHz and Pentium III 500 MHz are
 // fitted to Table 3 (and of the R3000 12 MHz to Table 2) by `ftsim calibrate`;
 // other processors are derived from one of those by a documented speed ratio.
 // Processor files live in configs/processors/*.yaml. Buses charge latency +
@@ -70,26 +71,32 @@ std::string_view rowKey(Row r);    ///< "correlation", "fit-planes", …
 std::string_view rowLabel(Row r);  ///< the seed's wording
 std::array<Row, kRowCount> allRows();
 
+/// Measures of a row's work: calls, its main unit and a second unit (e.g.
+/// fit-planes: planes fitted and patch cells merged).
+constexpr std::size_t kMeasures = 3;
+
 /// The work of one job execution, per row.
 struct WorkVector {
-  std::array<double, kRowCount> calls{};
-  std::array<double, kRowCount> units{};
-  void add(Row r, double n_units, double n_calls = 1) {
-    calls[static_cast<std::size_t>(r)] += n_calls;
-    units[static_cast<std::size_t>(r)] += n_units;
+  std::array<std::array<double, kMeasures>, kRowCount> n{};  ///< [row][calls, units, units2]
+  void add(Row r, double units, double units2 = 0, double calls = 1) {
+    auto& m = n[static_cast<std::size_t>(r)];
+    m[0] += calls;
+    m[1] += units;
+    m[2] += units2;
+  }
+  const std::array<double, kMeasures>& operator[](Row r) const {
+    return n[static_cast<std::size_t>(r)];
   }
   WorkVector& operator+=(const WorkVector& o) {
-    for (std::size_t i = 0; i < kRowCount; ++i) {
-      calls[i] += o.calls[i];
-      units[i] += o.units[i];
-    }
+    for (std::size_t i = 0; i < kRowCount; ++i)
+      for (std::size_t k = 0; k < kMeasures; ++k) n[i][k] += o.n[i][k];
     return *this;
   }
   bool operator==(const WorkVector&) const = default;
 };
 
-/// Cost of one row: [s per call, s per unit].
-using RowCost = std::array<double, 2>;
+/// Cost of one row: [s per call, s per unit, s per second unit].
+using RowCost = std::array<double, kMeasures>;
 
 /// Per-row costs, one config key per row.
 struct RowCosts {
@@ -99,7 +106,7 @@ struct RowCosts {
   template <class V>
   void visit(V& v) {
     for (std::size_t i = 0; i < kRowCount; ++i)
-      v(kRowInfo[i].key, row[i], "s, s/unit", kRowInfo[i].label);
+      v(kRowInfo[i].key, row[i], "s, s/unit, s/unit2", kRowInfo[i].label);
   }
   ParamCheck validate() const;
 };

@@ -125,6 +125,10 @@ class ReplicaRunner {
   virtual int coprocessors() const = 0;
 };
 
+/// Runs the job's executor in this process, as the master does for itself.
+Execution executeOnMaster(coproc::JobKind kind, const coproc::Bytes& body,
+                          const std::string& master);
+
 /// Runs jobs on a WorkerPool; master executions run the same executor
 /// in-process.
 class PoolRunner : public ReplicaRunner {

@@ -1,0 +1,209 @@
+// The closed navigation loop of one traverse:
+//
+//   render the stereo pair at the rover's TRUE pose (world)
+//   → StereoJob → range points (rover frame)
+//   → GestaltJob with the ODOMETRY pose estimate and the master's map
+//     (and, when the best forward vote is below min-fwd-threshold, the rear
+//     pair's points as well)
+//   → the chosen arc, driven one step with slip (world) → next cycle
+//
+// until the true position is within the goal tolerance, the rover enters a
+// hazard (ground truth), or the cycle budget runs out.
+//
+// Jobs go through a JobComputer: in-process on the master (issue "GESTALT,
+// fault-free, in one process") or through a redundancy policy on worker
+// processes — the loop is the same, so both accept the same arcs. The
+// authoritative map and pose estimate stay here, on the master.
+//
+// Deterministic for a scenario seed: the same config and seed give the same
+// records (host times excepted). Single-threaded; one Traverse per thread.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ftsim/base/params.h"
+#include "ftsim/coproc/nav_jobs.h"
+#include "ftsim/nav/gestalt_params.h"
+#include "ftsim/rh_proc/processor_model.h"
+#include "ftsim/rh_proc/redundancy.h"
+#include "ftsim/vision/stereo_params.h"
+#include "ftsim/world/scenario.h"
+#include "ftsim/world/world_params.h"
+
+namespace ftsim::rh_proc {
+
+/// The stereo set-up of navigation imaging (512×512 pairs reduced by the
+/// pyramid, as the seed's Table 2: "512×512 down to 128×128").
+vision::StereoParams traverseStereoDefaults();
+
+struct TraverseParams {
+  std::string camera = "front-haz";      ///< pair imaged every cycle
+  std::string rear_camera = "rear-haz";  ///< pair added when forward votes are poor; "" = none
+  int max_cycles = 150;                  ///< step budget, > 0
+  bool stop_at_hazard = true;            ///< end the traverse when ground truth says hazard
+  int picture_every = 10;                ///< diagnostic picture every N cycles; 0 = none
+  /// [m] Self mask: range points whose rover-frame (x, y) fall inside the
+  /// rover's own footprint (world.rover length × width) grown by this much
+  /// are dropped before GESTALT (the body, the mast and the ground hidden
+  /// under them); < 0 = off.
+  double self_mask_margin = 0.05;
+  /// [m] Range points farther than this from the stereo pair that imaged
+  /// them are dropped before GESTALT (beyond it the pair's height error is
+  /// too large for the step and roughness tests); 0 = keep all.
+  double max_point_range = 2.5;
+  vision::StereoParams stereo = traverseStereoDefaults();
+
+  template <class V>
+  void visit(V& v) {
+    v("camera", camera, "",
+      "stereo pair imaged every cycle (front-haz, front-nav, rear-haz, body)");
+    v("rear-camera", rear_camera, "",
+      "pair added when the best forward vote is below min-fwd-threshold; '' = none");
+    v("max-cycles", max_cycles, "", "navigation cycles before the traverse gives up; > 0");
+    v("stop-at-hazard", stop_at_hazard, "", "end the traverse when the rover enters a hazard");
+    v("picture-every", picture_every, "", "write a diagnostic picture every N cycles; 0 = none");
+    v("self-mask-margin", self_mask_margin, "m",
+      "drop range points over the rover's own footprint grown by this much; < 0 = off");
+    v("max-point-range", max_point_range, "m",
+      "drop range points farther than this from their stereo pair; 0 = keep all");
+    v.section("stereo", stereo, "stereo of navigation imaging");
+  }
+  ParamCheck validate() const;
+};
+
+/// Runs one job and says which result to trust (see redundancy.h).
+class JobComputer {
+ public:
+  virtual ~JobComputer() = default;
+  virtual JobDecision run(coproc::JobKind kind, const coproc::Bytes& body) = 0;
+};
+
+/// Everything on the master, in this process (master-only policy).
+class InProcessComputer : public JobComputer {
+ public:
+  explicit InProcessComputer(std::string master = "rad750-133") : master_(std::move(master)) {}
+  JobDecision run(coproc::JobKind kind, const coproc::Bytes& body) override;
+
+ private:
+  std::string master_;
+};
+
+/// Jobs through a redundancy policy on co-processors (worker processes).
+class PolicyComputer : public JobComputer {
+ public:
+  PolicyComputer(const RedundancyParams& params, ReplicaRunner& runner)
+      : params_(params), runner_(runner) {}
+  JobDecision run(coproc::JobKind kind, const coproc::Bytes& body) override;
+
+ private:
+  RedundancyParams params_;
+  ReplicaRunner& runner_;
+};
+
+/// Tolerant agreement of two results of one job kind, for heterogeneous
+/// co-processors: the GESTALT chosen arc and command exactly, the map and
+/// the range points within an epsilon (voter::compare).
+struct ToleranceParams {
+  double points_eps_m = 0.01;      ///< [m] range point coordinates
+  double map_rel_eps = 1e-4;       ///< relative, map moment sums
+  double max_bad_fraction = 0.01;  ///< of elements allowed outside epsilon
+
+  template <class V>
+  void visit(V& v) {
+    v("points-eps", points_eps_m, "m", "range points agree within this; > 0");
+    v("map-rel-eps", map_rel_eps, "", "map moment sums agree within this relative error; > 0");
+    v("max-bad-fraction", max_bad_fraction, "",
+      "fraction of elements allowed beyond epsilon; 0..1");
+  }
+  ParamCheck validate() const;
+};
+bool tolerantAgree(coproc::JobKind kind, const coproc::Bytes& a, const coproc::Bytes& b,
+                   const ToleranceParams& tolerance = {});
+
+/// One job of a cycle, as the master saw it.
+struct JobRecord {
+  coproc::JobKind kind = coproc::JobKind::kStereo;
+  std::size_t body_bytes = 0;
+  JobDecision decision;
+  WorkVector work;  ///< of the accepted result
+  double host_ms = 0;
+};
+
+/// What happened in one navigation cycle.
+struct CycleRecord {
+  int cycle = 0;
+  vision::Pose true_before, estimate_before;  ///< at imaging time
+  vision::Pose true_after, estimate_after;    ///< after driving
+  std::uint32_t chosen = 0;
+  nav::DriveCommand command;
+  nav::VoteRow waypoint, hazard, merged;
+  bool rear_imaged = false;
+  bool safe = false;            ///< GESTALT found an arc that is not vetoed
+  unsigned hazards = 0;         ///< world::Hazard bits entered while driving
+  double distance_to_goal = 0;  ///< [m] true, after driving
+  double path_length = 0;       ///< [m] true, since the start
+  double odometry_error = 0;    ///< [m]
+  std::size_t stereo_points = 0;        ///< from stereo, forward (+ rear) pairs
+  std::size_t points_self_masked = 0;   ///< of those, dropped by the self mask
+  std::size_t points_out_of_range = 0;  ///< of those, dropped beyond max-point-range
+  std::size_t gestalt_points = 0;       ///< given to GESTALT (the rest)
+  vision::StereoWorkCounts stereo_work;  ///< forward (+ rear) pairs
+  nav::GestaltWorkCounts gestalt_work;   ///< of the accepted step
+  std::vector<JobRecord> jobs;           ///< stereo (1–2), GESTALT (1–2)
+  /// Host time [ms]: render, stereo, gestalt (job round trips), drive.
+  double host_render_ms = 0, host_stereo_ms = 0, host_gestalt_ms = 0, host_drive_ms = 0;
+};
+
+enum class TraverseEnd : std::uint8_t { kReachedGoal, kHazard, kBudget, kNoResult };
+std::string_view toString(TraverseEnd e);
+
+struct TraverseSummary {
+  TraverseEnd end = TraverseEnd::kBudget;
+  int cycles = 0;
+  double path_length = 0;        ///< [m] true
+  double straight_distance = 0;  ///< [m] start to goal
+  double final_distance = 0;     ///< [m] true position to goal at the end
+  unsigned hazards = 0;          ///< every hazard bit entered
+  std::uint64_t seed = 0;
+};
+
+/// Observers for output: each cycle's record, and when a diagnostic picture
+/// is due, the inputs to draw it.
+struct CycleView {
+  const CycleRecord& record;
+  const cv::Mat& left_image;               ///< forward left image
+  const coproc::StereoJobResult& stereo;   ///< forward pair
+  const nav::GestaltOutput& gestalt;       ///< accepted step
+  const vision::StereoModels& raw_models;  ///< forward pair, rover frame
+};
+
+class Traverse {
+ public:
+  Traverse(const world::ScenarioParams& scenario, const world::WorldParams& world,
+           const nav::GestaltParams& gestalt, const TraverseParams& params, JobComputer& computer);
+  ~Traverse();
+
+  /// Runs the whole traverse. `on_cycle` sees every cycle; `picture_due`
+  /// cycles (per picture-every) also get the view for a diagnostic picture.
+  TraverseSummary run(
+      const std::function<void(const CycleRecord&, const CycleView* picture)>& on_cycle = nullptr);
+
+  const world::Scene& scene() const;
+  const std::vector<CycleRecord>& records() const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> s_;
+};
+
+/// The work of one accepted result, per timing row.
+WorkVector workOf(const vision::StereoWorkCounts& w);
+WorkVector workOf(const nav::GestaltWorkCounts& w);
+/// The work of a job's result body (decodes it); empty for a failed one.
+WorkVector workOfResult(coproc::JobKind kind, const coproc::Bytes& result);
+
+}  // namespace ftsim::rh_proc

@@ -1,0 +1,38 @@
+#include "ftsim/coproc/nav_jobs.h"
+#include "ftsim/rh_proc/calibration.h"
+#include "ftsim/world/render.h"
+
+namespace ftsim::rh_proc {
+
+std::vector<ReferenceWork> referenceWork(const world::WorldParams& world,
+                                         const TraverseParams& traverse,
+                                         const nav::GestaltParams& gestalt) {
+  const world::ScenarioParams scenario;
+  const world::Scene scene = world::makeScene(scenario);
+  const world::StereoRenderer renderer(scene, world.rover, world.render, scenario.sun);
+  const world::StereoRig rig(traverse.camera, *world.cameras.find(traverse.camera), world.rover);
+  const vision::Pose pose = world::settle(scene.terrain(), world.rover, scenario.start[0],
+                                          scenario.start[1], scenario.startYaw());
+  const world::StereoFrame frame = renderer.render(rig, pose, 0);
+  vision::StereoParams sp = traverse.stereo;
+  sp.levels = 2;  // Table 2: "512×512 down to 128×128"
+  const coproc::StereoJobResult stereo = coproc::decodeStereoResult(coproc::runStereoJob(
+      coproc::encode(coproc::StereoJob{sp, frame.left.image, frame.right.image, rig.models()})));
+  std::vector<ReferenceWork> out;
+  for (const int cm : {50, 20, 10}) {
+    nav::GestaltParams g = gestalt;
+    g.x0 = 0;
+    g.y0 = 0;
+    g.xN = 9;  // Table 3: "a 9 meter x 9 meter Grid"
+    g.yN = 9;
+    g.xstep = g.ystep = cm / 100.0;
+    const nav::GestaltOutput step =
+        nav::gestaltStep(g, nav::initMap(g, pose), stereo.points, pose, scenario.goalPoint());
+    WorkVector w = workOf(stereo.work);
+    w += workOf(step.work);
+    out.push_back({cm, w});
+  }
+  return out;
+}
+
+}  // namespace ftsim::rh_proc
