@@ -42,6 +42,8 @@ def main(argv):
     ax1.barh(y, compute, color=colors, label="compute")
     ax1.barh(y, overhead, left=compute, color="#e0b040", label="transfers, dispatch, digests, votes")
     ax1.set_xscale("log")
+    totals = [c + o for c, o in zip(compute, overhead)]
+    ax1.set_xlim(min(c for c in compute if c > 0) * 0.5, max(totals) * 3)
     ax1.set_yticks(list(y))
     ax1.set_yticklabels(names)
     ax1.set_xlabel("modelled compute time per nav cycle [s] (log)")

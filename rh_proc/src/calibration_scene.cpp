@@ -4,18 +4,22 @@
 
 namespace ftsim::rh_proc {
 
-std::vector<ReferenceWork> referenceWork(const world::WorldParams& world,
-                                         const TraverseParams& traverse,
-                                         const nav::GestaltParams& gestalt) {
+vision::StereoParams calibrationStereo() {
+  vision::StereoParams p;
+  p.levels = 2;
+  p.depth_range = {0.3, 3.0};
+  return p;
+}
+
+std::vector<ReferenceWork> referenceWork(const world::WorldParams& world, const nav::GestaltParams& gestalt) {
   const world::ScenarioParams scenario;
   const world::Scene scene = world::makeScene(scenario);
   const world::StereoRenderer renderer(scene, world.rover, world.render, scenario.sun);
-  const world::StereoRig rig(traverse.camera, *world.cameras.find(traverse.camera), world.rover);
+  const world::StereoRig rig("front-haz", world.cameras.front_haz, world.rover);
   const vision::Pose pose = world::settle(scene.terrain(), world.rover, scenario.start[0],
                                           scenario.start[1], scenario.startYaw());
   const world::StereoFrame frame = renderer.render(rig, pose, 0);
-  vision::StereoParams sp = traverse.stereo;
-  sp.levels = 2;  // Table 2: "512×512 down to 128×128"
+  const vision::StereoParams sp = calibrationStereo();
   const coproc::StereoJobResult stereo = coproc::decodeStereoResult(coproc::runStereoJob(
       coproc::encode(coproc::StereoJob{sp, frame.left.image, frame.right.image, rig.models()})));
   std::vector<ReferenceWork> out;

@@ -47,8 +47,8 @@ std::string processorFile(const TableProcessor& p, const FittedProcessor& f) {
   std::ostringstream o;
   o << "# " << p.description << ".\n"
     << "# Written by `ftsim calibrate --table3 --write` from the seed's timing tables;\n"
-    << "# costs are [seconds per call, seconds per unit] of each timing row. Digest\n"
-    << "# cost is an estimate (~5 cycles per byte at the core clock).\n"
+    << "# costs are [s per call, s per unit, s per second unit] of each timing row.\n# Digest"
+    << " cost is an estimate (~5 cycles per byte at the core clock).\n"
     << dumpParams(s);
   return o.str();
 }
@@ -56,7 +56,7 @@ std::string processorFile(const TableProcessor& p, const FittedProcessor& f) {
 int runCalibrate(const CommandContext& ctx) {
   if (!ctx.vm["table3"].as<bool>())
     throw UsageError("nothing to calibrate: give --table3 (fit to the seed's Tables 2-3)");
-  const auto work = referenceWork(ctx.config.world, ctx.config.traverse, ctx.config.gestalt);
+  const auto work = referenceWork(ctx.config.world, ctx.config.gestalt);
   const auto fits = fitTables(work);
   const auto rows = compareWithTables(fits, work);
   if (ctx.json) {

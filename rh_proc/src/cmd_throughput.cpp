@@ -47,10 +47,9 @@ std::string csv(const std::vector<ArchitectureResult>& rs) {
         r.arch.name.c_str(), policyName(r.arch.policy).c_str(), r.arch.master.c_str(),
         joined(r.arch.coprocessors, "+").c_str(),
         r.arch.policy == Policy::kMasterOnly ? "" : r.arch.bus.c_str(), r.cycles, r.compute_s,
-        r.compute_only_s, r.compute_s - r.compute_only_s, r.stereo_s, r.gestalt_s, r.acquisition_s,
-        r.drive_s, r.cycle_s, r.cycles_per_hour, r.metres, r.metres_per_hour, r.speedup,
-        r.cycle_speedup, r.arch.policy == Policy::kMasterOnly ? "true" : "false",
-        r.arcs_match ? "true" : "false");
+        r.compute_only_s, r.overhead_s, r.stereo_s, r.gestalt_s, r.acquisition_s, r.drive_s,
+        r.cycle_s, r.cycles_per_hour, r.metres, r.metres_per_hour, r.speedup, r.cycle_speedup,
+        r.arch.policy == Policy::kMasterOnly ? "true" : "false", r.arcs_match ? "true" : "false");
     for (int d = 0; d < kDecisionCount; ++d) s += "," + std::to_string(r.decisions.n[d]);
     s += fmt(",%d,%d,%.3f\n", r.worker_losses, r.workers_spawned, r.host_s);
   }
@@ -78,7 +77,7 @@ std::string table(const std::vector<ArchitectureResult>& rs, bool markdown) {
             "compute s", "overhead s", "cycle s", "cycles/h", "m/h", "speed-up", "cycle x", "arcs");
   }
   for (const auto& r : rs) {
-    const double over = r.compute_s - r.compute_only_s;
+    const double over = r.overhead_s;
     if (markdown)
       s += fmt("| %s | %s | %.3f | %.3f | %.2f | %.1f | %.2f | %.2f | %.2f | %s |\n",
                r.arch.name.c_str(), policyName(r.arch.policy).c_str(), r.compute_s, over, r.cycle_s,
@@ -182,7 +181,7 @@ int runThroughputCommand(const CommandContext& ctx) {
                      .add("coprocessors", joined(r.arch.coprocessors, "+"))
                      .add("cycles", r.cycles)
                      .add("compute_s", r.compute_s)
-                     .add("overhead_s", r.compute_s - r.compute_only_s)
+                     .add("overhead_s", r.overhead_s)
                      .add("cycle_s", r.cycle_s)
                      .add("cycles_per_hour", r.cycles_per_hour)
                      .add("metres_per_hour", r.metres_per_hour)

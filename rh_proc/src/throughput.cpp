@@ -129,7 +129,7 @@ void chargeModelledTime(ArchitectureResult& r, const std::vector<CycleRecord>& r
     setup.coprocessors.push_back(&processorNamed(processors, c, r.arch.name + ".coprocessors"));
   setup.bus = bus;
   setup.costs = params.master_costs;
-  double compute = 0, compute_only = 0, stereo = 0, gestalt = 0, acquisition = 0;
+  double compute = 0, overhead = 0, stereo = 0, gestalt = 0, acquisition = 0;
   for (const CycleRecord& rec : records) {
     EventQueue q;
     Tick t;
@@ -144,7 +144,7 @@ void chargeModelledTime(ArchitectureResult& r, const std::vector<CycleRecord>& r
       }
       const JobTime jt = timeJob(q, t, setup, j.decision, work);
       t = jt.end;
-      compute_only += jt.compute_only.seconds();
+      overhead += (jt.elapsed() - jt.compute_only).seconds();
       (j.kind == coproc::JobKind::kStereo ? stereo : gestalt) += jt.elapsed().seconds();
       if (j.kind == coproc::JobKind::kStereo) acquisition += params.acquisition_s;
     }
@@ -153,7 +153,8 @@ void chargeModelledTime(ArchitectureResult& r, const std::vector<CycleRecord>& r
   const double n = std::max<std::size_t>(1, records.size());
   r.cycles = static_cast<int>(records.size());
   r.compute_s = compute / n;
-  r.compute_only_s = compute_only / n;
+  r.overhead_s = overhead / n;
+  r.compute_only_s = r.compute_s - r.overhead_s;
   r.stereo_s = stereo / n;
   r.gestalt_s = gestalt / n;
   r.acquisition_s = acquisition / n;

@@ -35,8 +35,10 @@ vision::StereoParams traverseStereoDefaults() {
   vision::StereoParams p;
   p.levels = 1;                 // 512×512 → 256×256
   p.depth_range = {0.35, 6.0};  // [m] the search range, through the rectified models
-  p.window = 7;
-  p.blob_min_pixels = 40;
+  p.window = 9;
+  p.prefilter = vision::Prefilter::kXGradient;
+  p.uniqueness = 15;
+  p.blob_min_pixels = 100;
   return p;
 }
 
@@ -150,6 +152,8 @@ std::string_view toString(TraverseEnd e) {
       return "budget";
     case TraverseEnd::kNoResult:
       return "no-result";
+    case TraverseEnd::kNoSafeArc:
+      return "no-safe-arc";
   }
   return "?";
 }
@@ -372,6 +376,23 @@ TraverseSummary Traverse::run(
     rec.safe = step->safe;
     rec.gestalt_work = step->work;
 
+    if (!step->safe) {
+      // Every arc and turn is vetoed: stop here (not driven).
+      rec.true_after = rec.true_before;
+      rec.estimate_after = rec.estimate_before;
+      rec.distance_to_goal = s.rover.distanceToGoal();
+      rec.path_length = s.rover.pathLength();
+      rec.odometry_error = std::hypot(rec.true_before.x - rec.estimate_before.x,
+                                      rec.true_before.y - rec.estimate_before.y);
+      sum.cycles = c + 1;
+      s.records.push_back(rec);
+      if (on_cycle) {
+        const CycleView view{s.records.back(), left, *fwd, *step, s.front.models()};
+        on_cycle(s.records.back(), &view);  // always worth a picture
+      }
+      sum.end = TraverseEnd::kNoSafeArc;
+      break;
+    }
     const auto t0 = Clock::now();
     const world::Motion motion =
         step->command.kind == nav::ArcKind::kPointTurn

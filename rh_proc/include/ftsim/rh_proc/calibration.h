@@ -62,13 +62,15 @@ struct CalibrationRow {
   double err_pct = 0;  ///< 100·(model − paper)/paper; NaN where the paper says 0
 };
 
-/// The reference scene: the default scenario's first view through the
-/// traverse's stereo pair, reduced by the pyramid to 128 × 128 as in Table 2,
-/// and one GESTALT step on a 9 × 9 m grid at each of 50, 20 and 10 cm cells
-/// (Table 3). Deterministic.
-std::vector<ReferenceWork> referenceWork(const world::WorldParams& world,
-                                         const TraverseParams& traverse,
-                                         const nav::GestaltParams& gestalt);
+/// The stereo set-up of the reference scene: 512×512 reduced by the pyramid
+/// to 128×128 as in Table 2, searching the seed's example depth range of
+/// 0.3–3 m (§2 step 4); other parameters at their defaults.
+vision::StereoParams calibrationStereo();
+
+/// The reference scene: the default scenario's first view through the front
+/// hazard pair, stereo with calibrationStereo(), and one GESTALT step on a
+/// 9 × 9 m grid at each of 50, 20 and 10 cm cells (Table 3). Deterministic.
+std::vector<ReferenceWork> referenceWork(const world::WorldParams& world, const nav::GestaltParams& gestalt);
 
 /// The processor file of a fitted table processor (what --write writes).
 std::string calibratedProcessorFile(const std::string& name, const FittedProcessor& fit);

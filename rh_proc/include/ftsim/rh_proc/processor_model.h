@@ -148,7 +148,7 @@ struct ProcessorSpec {
     v("clock-mhz", clock_mhz, "MHz", "core clock; > 0");
     v("rad-hard", rad_hard, "", "radiation-hardened part");
     v("calibration", calibration, "", "how the costs were obtained");
-    v.section("costs", costs, "[s per call, s per unit] per timing row (when not derived)");
+    v.section("costs", costs, "[s per call, s per unit, s per second unit] per timing row (when not derived)");
     v.section("derive", derive, "derivation from another processor (instead of costs)");
     v("digest-ns-per-byte", digest_ns_per_byte, "ns/byte",
       "cost of hashing result bytes when acting as the master; >= 0");

@@ -92,6 +92,7 @@ struct ArchitectureResult {
   int cycles = 0;
   double compute_s = 0;       ///< [s] modelled compute per nav cycle (mean)
   double compute_only_s = 0;  ///< [s] the same with free dispatch, transfers, digests, votes
+  double overhead_s = 0;      ///< [s] compute_s − compute_only_s: what redundancy adds
   double stereo_s = 0;        ///< [s] of compute_s: stereo jobs
   double gestalt_s = 0;       ///< [s] of compute_s: GESTALT jobs
   double acquisition_s = 0;   ///< [s] per cycle (rear pairs included)

@@ -8,7 +8,14 @@
 //   → the chosen arc, driven one step with slip (world) → next cycle
 //
 // until the true position is within the goal tolerance, the rover enters a
-// hazard (ground truth), or the cycle budget runs out.
+// hazard (ground truth), GESTALT finds no safe arc, or the cycle budget runs
+// out.
+//
+// In front of GESTALT the master filters the range points as a real rover's
+// navigation software would: points over the rover's own footprint (its
+// body and mast, which the renderer draws into the images, and the ground
+// they hide) are masked, and points beyond max-point-range from their pair
+// are dropped (see TraverseParams for the measured errors behind it).
 //
 // Jobs go through a JobComputer: in-process on the master (issue "GESTALT,
 // fault-free, in one process") or through a redundancy policy on worker
@@ -158,7 +165,10 @@ struct CycleRecord {
   double host_render_ms = 0, host_stereo_ms = 0, host_gestalt_ms = 0, host_drive_ms = 0;
 };
 
-enum class TraverseEnd : std::uint8_t { kReachedGoal, kHazard, kBudget, kNoResult };
+/// How a traverse ended. kNoSafeArc: GESTALT vetoed every arc and point
+/// turn (the rover stops rather than drive into a hazard it sees; that
+/// cycle is recorded, not driven).
+enum class TraverseEnd : std::uint8_t { kReachedGoal, kHazard, kBudget, kNoResult, kNoSafeArc };
 std::string_view toString(TraverseEnd e);
 
 struct TraverseSummary {
