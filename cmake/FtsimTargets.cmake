@@ -12,6 +12,11 @@ function(ftsim_target_defaults target)
                                              -fno-omit-frame-pointer
                                              -fno-sanitize-recover=undefined)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+    # GCC documents that sanitizer instrumentation makes -Wmaybe-uninitialized
+    # report false positives (seen in libstdc++ <regex> and <functional>).
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized)
+    endif()
   endif()
 endfunction()
 

@@ -62,6 +62,7 @@ int runCalibrate(const CommandContext& ctx) {
   if (ctx.json) {
     for (const auto& r : rows)
       ctx.out << JsonLine()
+                     .add("record", "comparison")
                      .add("processor", r.processor)
                      .add("grid_cm", r.grid_cm)
                      .add("stage", r.stage)
@@ -72,8 +73,9 @@ int runCalibrate(const CommandContext& ctx) {
     for (const auto& f : fits)
       for (const Row row : allRows())
         ctx.out << JsonLine()
+                       .add("record", "coefficient")
                        .add("processor", f.name)
-                       .add("coefficient_row", rowKey(row))
+                       .add("row", rowKey(row))
                        .add("per_call_s", f.costs[row][0])
                        .add("per_unit_s", f.costs[row][1])
                        .add("per_unit2_s", f.costs[row][2])

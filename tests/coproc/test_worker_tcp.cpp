@@ -9,7 +9,6 @@
 #include <boost/asio.hpp>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <thread>
 
 #include "ftsim/base/file_io.h"
