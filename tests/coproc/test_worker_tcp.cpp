@@ -47,12 +47,12 @@ class TcpWorker : public ::testing::Test {
     ASSERT_EQ(posix_spawn(&pid_, argv[0], &fa, nullptr, argv.data(), environ), 0);
     posix_spawn_file_actions_destroy(&fa);
     // The worker prints its port once it listens.
-    const std::regex line("listening on tcp://127.0.0.1:([0-9]+)");
+    const std::string prefix = "listening on tcp://127.0.0.1:";
     for (int i = 0; i < 500 && port_ == 0; ++i) {
-      std::smatch m;
       const std::string text = readFile(out);
-      if (std::regex_search(text, m, line))
-        port_ = static_cast<std::uint16_t>(std::stoi(m[1]));
+      const auto at = text.find(prefix);
+      if (at != std::string::npos && text.find('\n', at) != std::string::npos)
+        port_ = static_cast<std::uint16_t>(std::stoi(text.substr(at + prefix.size())));
       else
         std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
