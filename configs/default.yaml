@@ -53,6 +53,8 @@ gestalt:                  # GESTALT navigation: the seed's Table 1
   eigen-ratio: 2.0        # min eigenvalue ratio to validate a planar fit
   min-cell-coverage: 0.5  # min covered fraction of the patch in each of x and y
   roughness-fraction: 1.0  # the roughness fraction of the roughness hazard
+  step-from-plane: true   # step = min(raw elevation range, range above the patch plane)
+  patch-extent: width     # configuration-space patch: width (the seed) or footprint
   # Hazard (goodness, certainty) pairs, each 0..255
   unknown: [11, 0]        # unknown cell
   unknown-rovers: [0, 0]  # cell whose rover-sized patch leaves the grid

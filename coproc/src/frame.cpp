@@ -65,9 +65,9 @@ Bytes encodeFrame(const Frame& frame) {
   e.put<std::uint32_t>(static_cast<std::uint32_t>(frame.payload.size()));
   e.put<std::uint32_t>(crc32c(frame.payload));
   Bytes out = e.take();
-  out.resize(kHeaderSize + frame.payload.size());
-  if (!frame.payload.empty())
-    std::memcpy(out.data() + kHeaderSize, frame.payload.data(), frame.payload.size());
+  // One copy of the payload, without zero-filling its bytes first.
+  out.reserve(kHeaderSize + frame.payload.size());
+  out.insert(out.end(), frame.payload.begin(), frame.payload.end());
   return out;
 }
 

@@ -1,4 +1,5 @@
 // ftsim-coproc: one commercial co-processor as a worker process.
+#include <malloc.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 #include <sys/resource.h>
@@ -30,6 +31,15 @@ void setLimit(int resource, std::uint64_t value, const char* what) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Keep freed job memory in the process. A job allocates and frees a few MB
+  // of images, maps and frames on the job thread; glibc's default trimming
+  // hands those pages back to the kernel after every job, so the next job
+  // page-faults them in again (~1200 faults and ~2 ms of kernel time per
+  // navigation cycle). Allocations up to 32 MiB stay on the heap and free
+  // space is trimmed only beyond 64 MiB. Performance only: results, protocol
+  // and limits (the address-space rlimit still applies) are unchanged.
+  ::mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  ::mallopt(M_TRIM_THRESHOLD, 64 << 20);
   po::options_description desc(
       "Usage: ftsim-coproc (--connect unix:PATH | --listen tcp://HOST:PORT --token-file F) "
       "[options]\n"

@@ -249,8 +249,30 @@ void voteArcs(const GestaltParams& p, const MapState& map, const vision::Pose& e
   }
   work.votes += na;
 
-  // ---- Select.
-  out.chosen = static_cast<std::uint32_t>(selectArc(out.merged.goodness, arcs));
+  // ---- Select among the arcs GESTALT may drive: the forward and backward
+  // arcs that are not vetoed; only when every one of them is vetoed, the
+  // point turns that are not. (A point turn's hazard vote covers only the
+  // cells under its sweep — nearly always known and good — so it is not
+  // comparable with an arc's, which runs to eval-length: in the vote it
+  // would win whenever the arcs' terrain is merely mediocre, and the next
+  // step would turn back toward the goal.) If nothing is allowed, the
+  // selection runs over every vote and the result is not safe.
+  std::vector<std::uint8_t> allowed(na, 0);
+  bool any_arc = false, any_turn = false;
+  for (std::size_t a = 0; a < na; ++a) {
+    if (out.vetoed[a]) continue;
+    (arcs[a].kind == ArcKind::kPointTurn ? any_turn : any_arc) = true;
+  }
+  for (std::size_t a = 0; a < na; ++a)
+    allowed[a] = !out.vetoed[a] && (arcs[a].kind == ArcKind::kPointTurn ? !any_arc : true);
+  std::vector<std::uint8_t> candidates = out.merged.goodness;
+  if (any_arc || any_turn) {
+    // Excluded arcs get 0; allowed ones keep their vote (at least 1, so an
+    // excluded arc never ties with an allowed one).
+    for (std::size_t a = 0; a < na; ++a)
+      candidates[a] = allowed[a] ? std::max<std::uint8_t>(candidates[a], 1) : 0;
+  }
+  out.chosen = static_cast<std::uint32_t>(selectArc(candidates, arcs));
   const Arc& c = arcs[out.chosen];
   out.safe = out.vetoed[out.chosen] == 0;
   out.command.kind = c.kind;

@@ -16,6 +16,11 @@ constexpr std::array<EnumName<HazardTest>, 4> kHazardTestNames{{
     {HazardTest::kBorder, "border"},
 }};
 
+constexpr std::array<EnumName<PatchExtent>, 2> kPatchExtentNames{{
+    {PatchExtent::kWidth, "width"},
+    {PatchExtent::kFootprint, "footprint"},
+}};
+
 constexpr int kMaxCellsPerAxis = 4096;
 constexpr int kMaxArcsPerDirection = 1001;
 
@@ -68,6 +73,7 @@ ParamCheck checkArcCount(const char* key, int n, int lo, const GestaltParams& p)
 }  // namespace
 
 std::span<const EnumName<HazardTest>> enumNames(HazardTest) { return kHazardTestNames; }
+std::span<const EnumName<PatchExtent>> enumNames(PatchExtent) { return kPatchExtentNames; }
 
 bool GestaltParams::testEnabled(HazardTest t) const {
   return std::find(enabled_tests.begin(), enabled_tests.end(), t) != enabled_tests.end();
@@ -98,7 +104,7 @@ ParamCheck GestaltParams::validate() const {
   const int patch_y = 2 * patchRadiusY() + 1;
   if (patch_x > xelts() || patch_y > yelts())
     return ParamError{"rover-width", paramText(rover_width),
-                      "a rover whose patch fits in the grid (" + std::to_string(xelts()) + " x " +
+                      "a rover whose patch (patch-extent) fits in the grid (" + std::to_string(xelts()) + " x " +
                           std::to_string(yelts()) + " cells)"};
 
   // Planning distances. (Messages are built only on failure: validate()

@@ -213,6 +213,9 @@ CellAnalysis analyseTraversability(const GestaltParams& p, MapState& m, GestaltW
     if (c.n > 0) out.elevation[i] = static_cast<float>(c.sz / c.n);
   }
   std::vector<std::uint8_t> status(cells, kEdge);
+  // The plane of each valid cell's patch (patch coordinates), for the step
+  // test relative to it.
+  std::vector<Plane> planes(p.step_from_plane && p.testEnabled(HazardTest::kStep) ? cells : 0);
   std::vector<int> removed(static_cast<std::size_t>(p.outliers_per_cell));
   for (int iy = ry; iy < h - ry; ++iy) {
     while (built < iy + ry + 1) buildRow(++built);
@@ -281,6 +284,7 @@ CellAnalysis analyseTraversability(const GestaltParams& p, MapState& m, GestaltW
       // Eigen-ratio: the normal must be well defined (λ_mid ≥ ratio·λ_min).
       if (!(plane.lambda1 > 1e-12 && plane.lambda1 >= p.eigen_ratio * plane.lambda0)) continue;
       status[i] = kValid;
+      if (!planes.empty()) planes[i] = plane;
       out.roughness[i] = static_cast<float>(std::sqrt(std::max(plane.lambda0, 0.0)));
       out.slope[i] = static_cast<float>(std::acos(std::min(1.0, std::abs(plane.normal.z()))));
     }
@@ -320,7 +324,28 @@ CellAnalysis analyseTraversability(const GestaltParams& p, MapState& m, GestaltW
       Verdict verdict;
       if (step_on) {
         work.step_cells_compared += static_cast<std::uint64_t>(patch);
-        const double e = zmax[i] - zmin[i];
+        double e = zmax[i] - zmin[i];
+        if (!planes.empty() && e >= hgt / 3.0) {
+          // The step relative to the patch plane: the range of the cells'
+          // mean heights above it (vertically), so that a slope or a
+          // gentle undulation across the patch is not a step. Only needed
+          // where the raw range could be a hazard: e = min(raw, plane).
+          const Plane& pl = planes[i];
+          const double nz = std::max(std::abs(pl.normal.z()), 0.5);
+          const double sgn = pl.normal.z() < 0 ? -1.0 : 1.0;
+          double lo = kInf, hi = -kInf;
+          for (int jy = iy - ry; jy <= iy + ry; ++jy)
+            for (int jx = ix - rx; jx <= ix + rx; ++jx) {
+              const CellMoments& cj = m.moments[m.index(jx, jy)];
+              if (cj.n == 0) continue;
+              const Eigen::Vector3d mean(cj.sx / cj.n + offsetX(jx), cj.sy / cj.n + offsetY(jy),
+                                         cj.sz / cj.n - zref);
+              const double d = sgn * pl.normal.dot(mean - pl.centroid) / nz;
+              lo = std::min(lo, d);
+              hi = std::max(hi, d);
+            }
+          e = std::min(e, hi - lo);
+        }
         out.step[i] = static_cast<float>(e);
         if (e >= hgt / 3.0)
           verdict.consider(e >= hgt ? p.step_obst[0] : byteOf(127.0 * (1.0 - e / hgt)),

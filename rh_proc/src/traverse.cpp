@@ -387,7 +387,7 @@ TraverseSummary Traverse::run(
       sum.cycles = c + 1;
       s.records.push_back(rec);
       if (on_cycle) {
-        const CycleView view{s.records.back(), left, *fwd, *step, s.front.models()};
+        const CycleView view{s.records.back(), left, *fwd, *step, s.front.models(), &s.scene};
         on_cycle(s.records.back(), &view);  // always worth a picture
       }
       sum.end = TraverseEnd::kNoSafeArc;
@@ -415,7 +415,7 @@ TraverseSummary Traverse::run(
     if (on_cycle) {
       const bool picture = s.params.picture_every > 0 && c % s.params.picture_every == 0;
       if (picture) {
-        const CycleView view{s.records.back(), left, *fwd, *step, s.front.models()};
+        const CycleView view{s.records.back(), left, *fwd, *step, s.front.models(), &s.scene};
         on_cycle(s.records.back(), &view);
       } else {
         on_cycle(s.records.back(), nullptr);

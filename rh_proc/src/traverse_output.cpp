@@ -153,6 +153,28 @@ cv::Mat goodnessMap(const CycleView& v, const nav::GestaltParams& gp) {
     }
   const vision::Pose& est = v.record.estimate_before;
   const nav::GestaltOutput& g = v.gestalt;
+  if (v.scene) {
+    // Ground truth: the rocks as they really lie around the rover (their
+    // position relative to the true pose, placed at the estimated pose, so
+    // odometry drift does not shift them against the rover): blue, taller
+    // than obst-height; dark, taller than obst-height / 3.
+    const vision::Pose& tru = v.record.true_before;
+    const double dyaw = est.yaw - tru.yaw;
+    const double c = std::cos(dyaw), sn = std::sin(dyaw);
+    const double reach = 0.75 * std::max(m.xelts * m.xstep, m.yelts * m.ystep);
+    for (const world::Rock& r : v.scene->rocks()) {
+      if (r.height < gp.obst_height / 3) continue;
+      const double dx = r.x - tru.x, dy = r.y - tru.y;
+      if (std::hypot(dx, dy) > reach) continue;
+      const cv::Point centre = toPx(est.x + c * dx - sn * dy, est.y + sn * dx + c * dy);
+      const bool hazard = r.height > gp.obst_height;
+      const cv::Size axes(std::max(1, static_cast<int>(std::lround(r.semi_major / m.xstep * cell))),
+                          std::max(1, static_cast<int>(std::lround(r.semi_minor / m.ystep * cell))));
+      cv::ellipse(img, centre, axes, -(r.orientation + dyaw) * kDeg, 0, 360,
+                  hazard ? cv::Scalar(255, 120, 40) : cv::Scalar(40, 40, 40), hazard ? 2 : 1,
+                  cv::LINE_AA);
+    }
+  }
   for (std::size_t a = 0; a < g.arcs.size(); ++a) {
     if (g.arcs[a].kind == nav::ArcKind::kPointTurn) continue;
     const double len = (g.arcs[a].kind == nav::ArcKind::kForward ? 1 : -1) * g.eval_length;
@@ -177,7 +199,8 @@ cv::Mat goodnessMap(const CycleView& v, const nav::GestaltParams& gp) {
   for (const auto& [dx, dy] : {std::pair{hl, hw}, {hl, -hw}, {-hl, -hw}, {-hl, hw}})
     box.push_back(toPx(est.x + c * dx - s * dy, est.y + s * dx + c * dy));
   cv::polylines(img, box, true, cv::Scalar(255, 200, 0), 2, cv::LINE_AA);
-  title(img, "3 local goodness map (grey unknown), arcs by merged vote");
+  title(img, v.scene ? "3 goodness (grey unknown), arcs by vote, true rocks (blue > h)"
+                     : "3 local goodness map (grey unknown), arcs by merged vote");
   return img;
 }
 

@@ -65,9 +65,12 @@ TEST(Codec, NeverTrustsALength) {
   const Bytes sb = s.take();
   Decoder d3(sb);
   EXPECT_THROW(d3.getString(), DecodeError);
-  Decoder d4(bytesOf("\x02"));
+  // A Decoder views its bytes; keep them alive for its whole life.
+  const Bytes two = bytesOf("\x02");
+  Decoder d4(two);
   EXPECT_THROW(d4.getBool(), DecodeError);
-  Decoder d5(bytesOf("abc"));
+  const Bytes abc = bytesOf("abc");
+  Decoder d5(abc);
   d5.get<std::uint8_t>();
   EXPECT_THROW(d5.expectEnd(), DecodeError);
   EXPECT_THROW(d5.get<std::uint32_t>(), DecodeError);

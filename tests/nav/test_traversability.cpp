@@ -53,7 +53,9 @@ MapState stepScene(const GestaltParams& p, double e) {
 }
 
 TEST(GestaltHazards, StepFormula) {
-  const GestaltParams p = only(HazardTest::kStep);  // h = 0.2 m
+  // The seed's formula on raw cell elevations (step-from-plane off).
+  GestaltParams p = only(HazardTest::kStep);  // h = 0.2 m
+  p.step_from_plane = false;
   // e < h/3: no hazard.
   Result r = analyse(p, stepScene(p, 0.05));
   EXPECT_EQ(r.unknown, 0);
@@ -83,6 +85,38 @@ TEST(GestaltHazards, StepFormula) {
   analyseTraversability(p, m);
   EXPECT_EQ(m.goodness[cellAt(m, kTx + 0.2 - 0.4, kTy + 0.2 + 0.4)], 32);
   EXPECT_EQ(m.goodness[cellAt(m, kTx + 0.2 - 0.6, kTy + 0.2)], 255);
+}
+
+MapState tiltedScene(const GestaltParams& p, double alpha, double nx, double ny);  // below
+
+TEST(GestaltHazards, StepAboveThePatchPlaneIgnoresSlopesButNotRocks) {
+  GestaltParams p = only(HazardTest::kStep);
+  ASSERT_TRUE(p.step_from_plane);  // the default
+  // A 10° slope: raw range 0.8·tan 10° = 0.141 m, a step hazard on raw
+  // heights; above the patch plane the range is 0.
+  Result r = analyse(p, tiltedScene(p, 10 * kDeg, 1, 0));
+  EXPECT_NEAR(r.analysis.step[r.cell], 0.0, 1e-6);
+  EXPECT_EQ(r.goodness, 255);
+  // A raised cell at the patch centre: the plane stays nearly level, so the
+  // step is still close to the full 0.15 m; e = min(raw, plane) never
+  // exceeds the raw range.
+  MapState m = stepScene(p, 0.15);
+  const std::size_t centre = cellAt(m, kTx + 0.2, kTy + 0.2);
+  CellAnalysis a = analyseTraversability(p, m);
+  EXPECT_GT(a.step[centre], 0.14);
+  EXPECT_LE(a.step[centre], 0.15 + 1e-6);
+  EXPECT_LT(m.goodness[centre], 127);
+  // In a patch corner the raised cell tilts the fit toward it, shrinking
+  // the step a little (raw 0.15 m would give 32) but leaving it a hazard.
+  const std::size_t corner = cellAt(m, kTx + 0.2 - 0.4, kTy + 0.2 + 0.4);
+  EXPECT_LT(a.step[corner], 0.15);
+  EXPECT_GT(a.step[corner], 0.12);
+  EXPECT_GE(m.goodness[corner], 32);
+  EXPECT_LT(m.goodness[corner], 60);
+  // Switched off, the raw range is back.
+  p.step_from_plane = false;
+  r = analyse(p, tiltedScene(p, 10 * kDeg, 1, 0));
+  EXPECT_NEAR(r.analysis.step[r.cell], 0.8 * std::tan(10 * kDeg), 1e-6);
 }
 
 // Every cell's 16 points alternate ±a in a checkerboard: each cell mean is 0
@@ -155,7 +189,9 @@ TEST(GestaltHazards, TiltedPlaneFitAndPitchFormula) {
   // Pitch is not a default test (Table 1: step,rough,border), but the step
   // test, on raw cell elevations as the seed states, sees the slope: the
   // patch's cell centres span 0.8 m, e = 0.8·tan 10° = 0.141 m.
-  Result d = analyse(centredParams(), tiltedScene(p, 10 * kDeg, 1, 0));
+  GestaltParams raw = centredParams();
+  raw.step_from_plane = false;
+  Result d = analyse(raw, tiltedScene(p, 10 * kDeg, 1, 0));
   EXPECT_NEAR(d.analysis.step[d.cell], 0.8 * std::tan(10 * kDeg), 1e-6);
   EXPECT_EQ(d.goodness, 37);  // 127·(1 − 0.141/0.2) = 37.4
 }

@@ -255,7 +255,55 @@ CameraRays buildRays(const CameraModel& model, std::span<const BodyBox> body) {
       if (ok[ky]) ifov = std::max(ifov, (dir(ky) - dir(k)).norm());
       cr.rays[k].ifov = static_cast<float>(ifov);
     }
+  cr.bundles = rayBundles(cr);
   return cr;
+}
+
+// Axis through the mean origin along the mean direction; radius and spread
+// the largest distances of the tile's origins and directions from those,
+// rounded up well beyond the rounding of the renderer's rotations.
+std::vector<CameraRays::Bundle> rayBundles(const CameraRays& cr) {
+  constexpr int kB = CameraRays::kBundle;
+  const int w = cr.model.width, h = cr.model.height;
+  FTSIM_CHECK(cr.rays.size() == static_cast<std::size_t>(w) * static_cast<std::size_t>(h),
+              "ray table does not match its model");
+  const int tx = (w + kB - 1) / kB, ty = (h + kB - 1) / kB;
+  std::vector<CameraRays::Bundle> out(static_cast<std::size_t>(tx) * static_cast<std::size_t>(ty));
+  for (int by = 0; by < ty; ++by)
+    for (int bx = 0; bx < tx; ++bx) {
+      const int x0 = bx * kB, y0 = by * kB;
+      const int x1 = std::min(x0 + kB, w), y1 = std::min(y0 + kB, h);
+      auto each = [&](auto&& f) {
+        for (int y = y0; y < y1; ++y)
+          for (int x = x0; x < x1; ++x) {
+            const CameraRays::Ray& e =
+                cr.rays[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
+                        static_cast<std::size_t>(x)];
+            if (e.ifov >= 0) f(Vec3(e.ox, e.oy, e.oz), Vec3(e.dx, e.dy, e.dz));
+          }
+      };
+      Vec3 so = Vec3::Zero(), sd = Vec3::Zero();
+      int n = 0;
+      each([&](const Vec3& o, const Vec3& d) {
+        so += o;
+        sd += d;
+        ++n;
+      });
+      CameraRays::Bundle& b = out[static_cast<std::size_t>(by) * static_cast<std::size_t>(tx) +
+                                  static_cast<std::size_t>(bx)];
+      if (n == 0 || !(sd.norm() > 0)) continue;
+      b.apex = so / n;
+      b.axis = sd.normalized();
+      double r2 = 0, s2 = 0;
+      each([&](const Vec3& o, const Vec3& d) {
+        r2 = std::max(r2, (o - b.apex).squaredNorm());
+        s2 = std::max(s2, (d - b.axis).squaredNorm());
+      });
+      b.radius = std::sqrt(r2) * (1 + 1e-9) + 1e-9;
+      b.spread = std::sqrt(s2) * (1 + 1e-9) + 1e-12;
+      b.empty = false;
+    }
+  return out;
 }
 
 StereoRig::StereoRig(std::string name, const CameraMountParams& mount, const RoverParams& rover)

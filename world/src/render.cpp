@@ -16,6 +16,8 @@ using vision::Pose;
 
 constexpr double kDeg = std::numbers::pi / 180;
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr int kTile = CameraRays::kBundle;  // [px] side of the tiles sharing a clearance
+constexpr int kGroup = 4;  // tiles per side of the coarser cones marched first
 
 Vec3 faceNormal(int face) {
   Vec3 n = Vec3::Zero();
@@ -70,6 +72,21 @@ StereoRenderer::StereoRenderer(const Scene& scene, const RoverParams& rover,
 }
 
 bool StereoRenderer::bodyShadow(const Vec3& p, const Vec3& s, const Vec3& inv) const {
+  if (s.x() != 0 && s.y() != 0 && s.z() != 0) {
+    // The usual case, without branches: the ray meets the box iff the
+    // latest slab entry is no later than the earliest slab exit (the same
+    // slab distances as below).
+    for (const BodyBox& b : body_) {
+      const double ax = (b.lo.x() - p.x()) * inv.x(), bx = (b.hi.x() - p.x()) * inv.x();
+      const double ay = (b.lo.y() - p.y()) * inv.y(), by = (b.hi.y() - p.y()) * inv.y();
+      const double az = (b.lo.z() - p.z()) * inv.z(), bz = (b.hi.z() - p.z()) * inv.z();
+      const double t0 = std::max(std::max(0.0, std::min(ax, bx)),
+                                 std::max(std::min(ay, by), std::min(az, bz)));
+      const double t1 = std::min(std::max(ax, bx), std::min(std::max(ay, by), std::max(az, bz)));
+      if (t0 <= t1) return true;
+    }
+    return false;
+  }
   for (const BodyBox& b : body_) {
     // The ray p + t·s, t > 0, through the box: slabs along the three axes.
     double t0 = 0, t1 = kInf;
@@ -114,10 +131,105 @@ StereoRenderer::Frame StereoRenderer::frame(const Pose& pose) const {
   return f;
 }
 
-// One pixel: its ray cast, shaded, noised and quantised. A pure function of
-// the frame, the ray and the pixel, so any rendering order gives the same image.
-inline void StereoRenderer::pixel(const Frame& f, const CameraRays::Ray& e, int x, int y,
-                                  std::uint64_t noise_seed, std::uint8_t* out, float* range) const {
+// Each tile's rays lie in its bundle's cone (CameraRays::Bundle). The cones
+// of kGroup × kGroup tiles are enclosed in one coarser cone (by the triangle
+// inequality), marched first: each tile's own march starts where that one
+// stopped.
+std::vector<StereoRenderer::TileClearance> StereoRenderer::tileClearances(
+    const Frame& f, const CameraRays& cr) const {
+  using Cone = CameraRays::Bundle;
+  static_assert(CameraRays::kBundle == kTile);
+  const int w = cr.model.width, h = cr.model.height;
+  const int tx = (w + kTile - 1) / kTile, ty = (h + kTile - 1) / kTile;
+  std::vector<Cone> computed;
+  if (cr.bundles.size() != static_cast<std::size_t>(tx) * static_cast<std::size_t>(ty))
+    computed = rayBundles(cr);
+  const std::vector<Cone>& cones = computed.empty() ? cr.bundles : computed;
+  std::vector<TileClearance> out(cones.size());
+  const Terrain& terrain = scene_->terrain();
+  const double t_max = params_.max_range;
+  for (int gy = 0; gy < ty; gy += kGroup)
+    for (int gx = 0; gx < tx; gx += kGroup) {
+      const int gx1 = std::min(gx + kGroup, tx), gy1 = std::min(gy + kGroup, ty);
+      Vec3 sa = Vec3::Zero(), sd = Vec3::Zero();
+      int n = 0;
+      for (int by = gy; by < gy1; ++by)
+        for (int bx = gx; bx < gx1; ++bx) {
+          const Cone& c = cones[static_cast<std::size_t>(by) * static_cast<std::size_t>(tx) +
+                                static_cast<std::size_t>(bx)];
+          if (c.empty) continue;
+          sa += c.apex;
+          sd += c.axis;
+          ++n;
+        }
+      Terrain::Clearance group{0, 1 << 30};  // nothing known yet: from the top
+      if (n > 0 && sd.norm() > 0) {
+        const Vec3 mean = sa / n, axis = sd.normalized();
+        double radius = 0, spread = 0;
+        for (int by = gy; by < gy1; ++by)
+          for (int bx = gx; bx < gx1; ++bx) {
+            const Cone& c = cones[static_cast<std::size_t>(by) * static_cast<std::size_t>(tx) +
+                                  static_cast<std::size_t>(bx)];
+            if (c.empty) continue;
+            radius = std::max(radius, (c.apex - mean).norm() + c.radius);
+            spread = std::max(spread, (c.axis - axis).norm() + c.spread);
+          }
+        group = terrain.coneClearance(f.rot * mean + f.pos, f.rot * axis, radius * (1 + 1e-9),
+                                      spread * (1 + 1e-9), t_max);
+      }
+      for (int by = gy; by < gy1; ++by)
+        for (int bx = gx; bx < gx1; ++bx) {
+          const std::size_t k = static_cast<std::size_t>(by) * static_cast<std::size_t>(tx) +
+                                static_cast<std::size_t>(bx);
+          const Cone& c = cones[k];
+          if (c.empty) continue;
+          const Terrain::Clearance cl =
+              group.t == kInf ? group
+                              : terrain.coneClearance(f.rot * c.apex + f.pos, f.rot * c.axis,
+                                                      c.radius, c.spread, t_max, group.t,
+                                                      group.level);
+          out[k] = {cl.t, cl.level};
+        }
+    }
+  return out;
+}
+
+// One pixel's ray in the world and where it meets the ground.
+struct StereoRenderer::Cast {
+  Vec3 d;      // direction, world frame
+  RayHit hit;  // on the terrain, or none
+};
+
+// A row in two passes: the casts (branchy, each waiting on its own chain of
+// block lookups), then the shading (independent pixels whose texture and
+// shadow lookups overlap). Each pixel is a pure function of the frame, its
+// ray and its position, so the order does not change the image; the tile's
+// clearance only lets the march skip ground its rays cannot hit.
+void StereoRenderer::renderRow(const Frame& f, const CameraRays& cr, const TileClearance* clear,
+                               int y, std::uint64_t noise_seed, std::uint8_t* out, float* range,
+                               std::vector<Cast>& casts) const {
+  const int w = cr.model.width;
+  const CameraRays::Ray* row = &cr.rays[static_cast<std::size_t>(y) * static_cast<std::size_t>(w)];
+  casts.resize(static_cast<std::size_t>(w));
+  const Terrain& terrain = scene_->terrain();
+  const double max_range = params_.max_range;
+  for (int x = 0; x < w; ++x) {
+    const CameraRays::Ray& e = row[x];
+    Cast& c = casts[static_cast<std::size_t>(x)];
+    if (!(e.ifov >= 0)) continue;
+    const Vec3 o = f.rot * Vec3(e.ox, e.oy, e.oz) + f.pos;
+    c.d = f.rot * Vec3(e.dx, e.dy, e.dz);
+    const TileClearance& tc = clear[x / kTile];
+    c.hit = terrain.castRay(o, c.d, std::min(static_cast<double>(e.body_t), max_range), tc.t, 0);
+  }
+  for (int x = 0; x < w; ++x)
+    shade(f, row[x], casts[static_cast<std::size_t>(x)], x, y, noise_seed, out + x, range + x);
+}
+
+// One pixel shaded, noised and quantised.
+inline void StereoRenderer::shade(const Frame& f, const CameraRays::Ray& e, const Cast& c, int x,
+                                  int y, std::uint64_t noise_seed, std::uint8_t* out,
+                                  float* range) const {
   if (!(e.ifov >= 0)) {
     *out = 0;
     *range = std::numeric_limits<float>::quiet_NaN();
@@ -127,10 +239,9 @@ inline void StereoRenderer::pixel(const Frame& f, const CameraRays::Ray& e, int 
   const double amb = params_.ambient, direct = 1 - params_.ambient;
   const double max_range = params_.max_range;
   const double bias = std::max(params_.shadow_bias, 1e-6);
-  const Vec3 o = f.rot * Vec3(e.ox, e.oy, e.oz) + f.pos;
-  const Vec3 d = f.rot * Vec3(e.dx, e.dy, e.dz);
+  const Vec3& d = c.d;
   const double body_t = e.body_t;
-  const RayHit hit = terrain.castRay(o, d, std::min(body_t, max_range));
+  const RayHit& hit = c.hit;
   double dn;
   if (hit.hit()) {
     const Vec3 n = terrain.shadingNormal(hit.point.x(), hit.point.y());
@@ -174,7 +285,9 @@ inline void StereoRenderer::pixel(const Frame& f, const CameraRays::Ray& e, int 
     const auto bits = static_cast<std::uint32_t>(hash2(noise_seed, x, y) >> 32);
     dn += params_.noise_sigma * normalFromBits(bits);
   }
-  *out = static_cast<std::uint8_t>(std::clamp(std::floor(dn + 0.5), 0.0, 255.0));
+  // Rounded to the nearest DN and clamped (truncation is the floor for v > 0).
+  const double v = dn + 0.5;
+  *out = v >= 255.0 ? std::uint8_t{255} : v > 0 ? static_cast<std::uint8_t>(v) : std::uint8_t{0};
 }
 
 RenderedView StereoRenderer::renderView(const CameraRays& cr, const Pose& pose,
@@ -187,12 +300,14 @@ RenderedView StereoRenderer::renderView(const CameraRays& cr, const Pose& pose,
   view.image.create(h, w, CV_8UC1);
   view.range.create(h, w, CV_32FC1);
   const Frame f = frame(pose);
+  const std::vector<TileClearance> clear = tileClearances(f, cr);
+  const std::size_t tiles_x = static_cast<std::size_t>((w + kTile - 1) / kTile);
+  std::vector<Cast> casts;
   for (int y = 0; y < h; ++y) {
     auto* out = view.image.ptr<std::uint8_t>(y);
     auto* rng = view.range.ptr<float>(y);
-    const CameraRays::Ray* row =
-        &cr.rays[static_cast<std::size_t>(y) * static_cast<std::size_t>(w)];
-    for (int x = 0; x < w; ++x) pixel(f, row[x], x, y, noise_seed, out + x, rng + x);
+    renderRow(f, cr, &clear[static_cast<std::size_t>(y / kTile) * tiles_x], y, noise_seed, out,
+              rng, casts);
   }
   return view;
 }
@@ -214,18 +329,17 @@ StereoFrame StereoRenderer::render(const StereoRig& rig, const Pose& pose,
     views[k]->image.create(h, w, CV_8UC1);
     views[k]->range.create(h, w, CV_32FC1);
   }
-  // Both eyes pixel by pixel: they see nearly the same ground, so the second
-  // eye's ray finds the terrain it needs already in the cache.
+  // Both eyes row by row: they see nearly the same ground, so the second
+  // eye's rays find the terrain they need already in the cache.
   const Frame f = frame(pose);
+  const std::vector<TileClearance> clear[2] = {tileClearances(f, lr), tileClearances(f, rr)};
+  const std::size_t tiles_x = static_cast<std::size_t>((w + kTile - 1) / kTile);
+  std::vector<Cast> casts;
   for (int y = 0; y < h; ++y) {
-    std::uint8_t* img[2] = {out.left.image.ptr<std::uint8_t>(y),
-                            out.right.image.ptr<std::uint8_t>(y)};
-    float* rng[2] = {out.left.range.ptr<float>(y), out.right.range.ptr<float>(y)};
-    const std::size_t base = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
-    for (int x = 0; x < w; ++x)
-      for (int k = 0; k < 2; ++k)
-        pixel(f, rays[k]->rays[base + static_cast<std::size_t>(x)], x, y, seeds[k], img[k] + x,
-              rng[k] + x);
+    const std::size_t tile_row = static_cast<std::size_t>(y / kTile) * tiles_x;
+    for (int k = 0; k < 2; ++k)
+      renderRow(f, *rays[k], &clear[k][tile_row], y, seeds[k],
+                views[k]->image.ptr<std::uint8_t>(y), views[k]->range.ptr<float>(y), casts);
   }
   return out;
 }

@@ -119,6 +119,21 @@ double fastLog2(double x) {
   return e + y * (1.3465735902799727 - 0.3465735902799727 * y);
 }
 
+// std::floor for |x| < 2^62 without a library call (baseline x86-64 has no
+// rounding instruction): truncate, then step down for negative fractions.
+inline double floorOf(double x) {
+  const double t = static_cast<double>(static_cast<std::int64_t>(x));
+  return t > x ? t - 1 : t;
+}
+
+// 2^-m for the mip levels.
+constexpr auto kMipScale = [] {
+  std::array<double, 64> s{};
+  double v = 1;
+  for (std::size_t m = 0; m < s.size(); ++m, v *= 0.5) s[m] = v;
+  return s;
+}();
+
 float clampAlbedo(double a) { return static_cast<float>(std::clamp(a, 0.02, 0.95)); }
 
 // Area of the union of the keep-out discs inside the yard [m²], by sampling.
@@ -323,7 +338,7 @@ float AlbedoMap::grain(const Vec3& p, double footprint) const {
   constexpr double kC = 0.8191520442889918, kS = 0.573576436351046;  // 35°
   const double x = p.x() + 0.6 * p.z(), y = p.y() - 0.8 * p.z();
   const double gx = (x * kC + y * kS) / g, gy = (-x * kS + y * kC) / g;
-  const double fx = std::floor(gx), fy = std::floor(gy);
+  const double fx = floorOf(gx), fy = floorOf(gy);
   const auto i = static_cast<unsigned>(static_cast<std::int64_t>(fx)) & (kTile - 1);
   const auto j = static_cast<unsigned>(static_cast<std::int64_t>(fy)) & (kTile - 1);
   const unsigned i1 = (i + 1) & (kTile - 1), j1 = (j + 1) & (kTile - 1);
@@ -354,7 +369,7 @@ float AlbedoMap::sample(const Vec3& pt, double footprint) const {
   const int m0 = std::min(static_cast<int>(f), nlev - 1);
   const double wm = m0 + 1 < nlev ? f - m0 : 0.0;
   auto bilinear = [&](int m) {
-    const double scale = std::ldexp(1.0, -m);
+    const double scale = kMipScale[static_cast<std::size_t>(m)];
     const double um = std::min(u * scale, nx_[static_cast<std::size_t>(m)] - 1.0);
     const double vm = std::min(v * scale, ny_[static_cast<std::size_t>(m)] - 1.0);
     const int nx = nx_[static_cast<std::size_t>(m)], ny = ny_[static_cast<std::size_t>(m)];

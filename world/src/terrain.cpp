@@ -10,6 +10,8 @@ namespace ftsim::world {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// Cells a ray cleared by a cone walks one by one before the block levels.
+constexpr int kFineCells = 6;
 
 // Block sizes [cells] per level and their inverses (powers of two: exact).
 constexpr auto kBlockSize = [] {
@@ -41,6 +43,20 @@ double firstRoot(double a, double b, double c, double tau_max) {
   if (r1 >= 0 && r1 <= tau_max) return r1;
   if (r2 >= 0 && r2 <= tau_max) return r2;
   return kInf;
+}
+
+// The first τ in [0, tau_max] at which the ray, entering the cell with
+// corner heights h00…h11 at fractional position (s, r) and height za and
+// moving (du, dv, dz) per unit t (cells, cells, m), meets its bilinear patch;
+// 0 if it starts on or under it, ∞ if it leaves first.
+inline double cellRoot(double h00, double h10, double h01, double h11, double s, double r,
+                       double za, double du, double dv, double dz, double tau_max) {
+  const double e1 = h10 - h00, e2 = h01 - h00, e3 = h00 - h10 - h01 + h11;
+  const double c = za - (h00 + e1 * s + e2 * r + e3 * s * r);
+  if (c <= 0) return 0;
+  const double a = -e3 * du * dv;
+  const double b = dz - e1 * du - e2 * dv - e3 * (s * dv + r * du);
+  return firstRoot(a, b, c, tau_max);
 }
 
 }  // namespace
@@ -137,6 +153,28 @@ Terrain::Terrain(Heightfield heights, GroundPlane outside)
     hi_all_.insert(hi_all_.end(), l.hi.begin(), l.hi.end());
     lo_all_.insert(lo_all_.end(), l.lo.begin(), l.lo.end());
   }
+  // The 3 × 3 neighbourhood max of every block, level by level (separable).
+  hi3_all_.resize(hi_all_.size());
+  for (std::size_t l = 1; l < lnx_.size(); ++l) {
+    const std::size_t w = static_cast<std::size_t>(lnx_[l]), hgt = static_cast<std::size_t>(lny_[l]);
+    const float* src = hi_all_.data() + loff_[l];
+    float* dst = hi3_all_.data() + loff_[l];
+    std::vector<float> rows(w * hgt);
+    for (std::size_t j = 0; j < hgt; ++j)
+      for (std::size_t i = 0; i < w; ++i) {
+        float m = src[j * w + i];
+        if (i > 0) m = std::max(m, src[j * w + i - 1]);
+        if (i + 1 < w) m = std::max(m, src[j * w + i + 1]);
+        rows[j * w + i] = m;
+      }
+    for (std::size_t j = 0; j < hgt; ++j)
+      for (std::size_t i = 0; i < w; ++i) {
+        float m = rows[j * w + i];
+        if (j > 0) m = std::max(m, rows[(j - 1) * w + i]);
+        if (j + 1 < hgt) m = std::max(m, rows[(j + 1) * w + i]);
+        dst[j * w + i] = m;
+      }
+  }
   for (Level& l : levels_) {  // kept once, concatenated
     std::vector<float>().swap(l.lo);
     std::vector<float>().swap(l.hi);
@@ -164,7 +202,8 @@ Vec3 Terrain::normal(double x, double y) const {
   return Vec3(-g.x(), -g.y(), 1).normalized();
 }
 
-Vec3 Terrain::shadingNormal(double x, double y) const {
+// The general case of shadingNormal (the header inlines the interior).
+Vec3 Terrain::shadingNormalAnywhere(double x, double y) const {
   if (!hf_.contains(x, y)) return Vec3(-plane_.gx, -plane_.gy, 1).normalized();
   const int nx = hf_.nx(), ny = hf_.ny();
   const double u = x * inv_cell_, v = y * inv_cell_;
@@ -272,19 +311,6 @@ ShadowMap::ShadowMap(const Terrain& terrain, const Vec3& sun) {
   }
 }
 
-double ShadowMap::depthAt(double x, double y) const {
-  if (night_) return std::numeric_limits<double>::infinity();
-  if (depth_.empty()) return 0;
-  const double u = x / cell_, v = y / cell_;
-  if (!(u >= 0 && v >= 0 && u <= nx_ - 1 && v <= ny_ - 1)) return 0;
-  const int i = std::min(static_cast<int>(u), nx_ - 2), j = std::min(static_cast<int>(v), ny_ - 2);
-  const double s = u - i, r = v - j;
-  const float* p = &depth_[static_cast<std::size_t>(j) * static_cast<std::size_t>(nx_) +
-                           static_cast<std::size_t>(i)];
-  const std::size_t st = static_cast<std::size_t>(nx_);
-  return (1 - r) * ((1 - s) * p[0] + s * p[1]) + r * ((1 - s) * p[st] + s * p[st + 1]);
-}
-
 double Terrain::planeHit(const Vec3& o, const Vec3& d, double t_max) const {
   const double den = d.z() - plane_.gx * d.x() - plane_.gy * d.y();
   if (!(den < 0)) return kInf;
@@ -300,7 +326,7 @@ double Terrain::planeHit(const Vec3& o, const Vec3& d, double t_max) const {
 // known to be under the ground), or ∞.
 template <bool kShadow>
 double Terrain::march(const Vec3& o, const Vec3& d, const Vec3& inv_d, double t, double t_end,
-                      int start_level) const {
+                      int start_level, int fine_cells) const {
   const double cell = hf_.cell(), inv_cell = inv_cell_;
   const double ou = o.x() * inv_cell, ov = o.y() * inv_cell, oz = o.z();
   const double du = d.x() * inv_cell, dv = d.y() * inv_cell, dz = d.z();
@@ -320,67 +346,131 @@ double Terrain::march(const Vec3& o, const Vec3& d, const Vec3& inv_d, double t,
   const float* const h = hf_.samples().data();
   const std::size_t stride = static_cast<std::size_t>(hf_.nx());
 
-  const int ci = std::clamp(static_cast<int>(std::floor(ou + t * du)), 0, lnx[0] - 1);
-  const int cj = std::clamp(static_cast<int>(std::floor(ov + t * dv)), 0, lny[0] - 1);
+  // Truncation is the floor here: anything below 0 clamps to cell 0.
+  const int ci = std::clamp(static_cast<int>(ou + t * du), 0, lnx[0] - 1);
+  const int cj = std::clamp(static_cast<int>(ov + t * dv), 0, lny[0] - 1);
   int level = std::clamp(start_level, 0, top);
   int bi = ci >> level, bj = cj >> level;
+  double za = oz + t * dz;  // the ray's height at t
+  if (level == 0 && fine_cells > 0) {
+    // Cell by cell first (a ray known to be clear up to t usually meets the
+    // ground within a few cells): the level-0 steps below, without the
+    // level bookkeeping.
+    const float* p = h + static_cast<std::size_t>(bj) * stride + static_cast<std::size_t>(bi);
+    const std::ptrdiff_t step_v = sv * static_cast<std::ptrdiff_t>(stride);
+    const unsigned ncx = static_cast<unsigned>(lnx[0]), ncy = static_cast<unsigned>(lny[0]);
+    double tu = ((bi + cu) * 1.0 - ou) * inv_du;
+    double tv = ((bj + cv) * 1.0 - ov) * inv_dv;
+    for (int n = 0; n < fine_cells; ++n) {
+      const double te = std::min(std::min(tu, tv), t_end);
+      const double zb = oz + te * dz;
+      const float f00 = p[0], f10 = p[1], f01 = p[stride], f11 = p[stride + 1];
+      if (std::min(za, zb) <= std::max(std::max(f00, f10), std::max(f01, f11))) {
+        if constexpr (kShadow) {
+          if (std::max(za, zb) < std::min(std::min(f00, f10), std::min(f01, f11))) return t;
+        }
+        const double tau = cellRoot(f00, f10, f01, f11, ou + t * du - bi, ov + t * dv - bj, za, du,
+                                    dv, dz, te - t);
+        if (tau < kInf) return t + tau;
+      }
+      if (te >= t_end) return kInf;
+      t = te;
+      za = zb;
+      if (tu <= tv) {
+        bi += su;
+        if (static_cast<unsigned>(bi) >= ncx) return kInf;
+        p += su;
+        tu = ((bi + cu) * 1.0 - ou) * inv_du;
+      } else {
+        bj += sv;
+        if (static_cast<unsigned>(bj) >= ncy) return kInf;
+        p += step_v;
+        tv = ((bj + cv) * 1.0 - ov) * inv_dv;
+      }
+    }
+  }
+  // The walk through the levels. Per level: the block size and the level's
+  // maxima; per block, the t at which the ray leaves it along u and along v
+  // (recomputed only for the axis it moved along).
+  double size = 0, tu = 0, tv = 0;
+  const float* hl = nullptr;
+  std::size_t nxl = 0;
+  unsigned nxu = 0, nyu = 0;
+  auto enter = [&] {
+    size = kBlockSize[level];
+    hl = hi_all + loff[level];
+    nxl = static_cast<std::size_t>(lnx[level]);
+    nxu = static_cast<unsigned>(lnx[level]);
+    nyu = static_cast<unsigned>(lny[level]);
+    tu = ((bi + cu) * size - ou) * inv_du;
+    tv = ((bj + cv) * size - ov) * inv_dv;
+  };
+  enter();
   for (;;) {
-    const double size = kBlockSize[level];
-    const double tu = ((bi + cu) * size - ou) * inv_du;
-    const double tv = ((bj + cv) * size - ov) * inv_dv;
     const double te = std::min(std::min(tu, tv), t_end);
-    const double za = oz + t * dz, zb = oz + te * dz;
+    const double zb = oz + te * dz;
     const double zlo = std::min(za, zb);
     if (level == 0) {
       const float* p = h + static_cast<std::size_t>(bj) * stride + static_cast<std::size_t>(bi);
-      const double h00 = p[0], h10 = p[1], h01 = p[stride], h11 = p[stride + 1];
-      if (zlo <= std::max(std::max(h00, h10), std::max(h01, h11))) {
+      const float f00 = p[0], f10 = p[1], f01 = p[stride], f11 = p[stride + 1];
+      if (zlo <= std::max(std::max(f00, f10), std::max(f01, f11))) {
         if constexpr (kShadow) {
-          if (std::max(za, zb) < std::min(std::min(h00, h10), std::min(h01, h11))) return t;
+          if (std::max(za, zb) < std::min(std::min(f00, f10), std::min(f01, f11))) return t;
         }
-        const double s = ou + t * du - bi, r = ov + t * dv - bj;
-        const double e1 = h10 - h00, e2 = h01 - h00, e3 = h00 - h10 - h01 + h11;
-        const double c = za - (h00 + e1 * s + e2 * r + e3 * s * r);
-        if (c <= 0) return t;
-        const double a = -e3 * du * dv;
-        const double b = dz - e1 * du - e2 * dv - e3 * (s * dv + r * du);
-        const double tau = firstRoot(a, b, c, te - t);
+        const double tau = cellRoot(f00, f10, f01, f11, ou + t * du - bi, ov + t * dv - bj, za, du,
+                                    dv, dz, te - t);
         if (tau < kInf) return t + tau;
       }
     } else {
-      const std::size_t k = loff[level] +
-                            static_cast<std::size_t>(bj) * static_cast<std::size_t>(lnx[level]) +
-                            static_cast<std::size_t>(bi);
-      const double hmax = hi_all[k];
+      const std::size_t k = static_cast<std::size_t>(bj) * nxl + static_cast<std::size_t>(bi);
+      const double hmax = hl[k];
       if (zlo <= hmax) {
         if constexpr (kShadow) {
-          if (std::max(za, zb) < lo_all[k]) return t;
+          if (std::max(za, zb) < lo_all[loff[level] + k]) return t;
         }
         // A descending ray is clear of the block until it sinks to its max.
-        if (za > hmax) t = (hmax - oz) * inv_dz;
+        if (za > hmax) {
+          t = (hmax - oz) * inv_dz;
+          za = oz + t * dz;
+        }
         --level;
         const double inv_half = kInvBlockSize[level];
         const int ui = static_cast<int>((ou + t * du) * inv_half);
         const int vj = static_cast<int>((ov + t * dv) * inv_half);
         bi = std::clamp(ui, 2 * bi, std::min(2 * bi + 1, lnx[level] - 1));
         bj = std::clamp(vj, 2 * bj, std::min(2 * bj + 1, lny[level] - 1));
+        enter();
         continue;
       }
     }
     if (te >= t_end) return kInf;
     t = te;
-    const int old_i = bi, old_j = bj;
-    if (tu <= tv)
+    za = zb;
+    // Into the next block; up a level when that leaves the parent block.
+    if (tu <= tv) {
+      const int old = bi;
       bi += su;
-    else
+      if (static_cast<unsigned>(bi) >= nxu) return kInf;
+      if (level < top && (bi ^ old) > 1) {
+        ++level;
+        bi >>= 1;
+        bj >>= 1;
+        enter();
+      } else {
+        tu = ((bi + cu) * size - ou) * inv_du;
+      }
+    } else {
+      const int old = bj;
       bj += sv;
-    if (static_cast<unsigned>(bi) >= static_cast<unsigned>(lnx[level]) ||
-        static_cast<unsigned>(bj) >= static_cast<unsigned>(lny[level]))
-      return kInf;
-    if (level < top && ((bi ^ old_i) | (bj ^ old_j)) > 1) {
-      ++level;
-      bi >>= 1;
-      bj >>= 1;
+      if (static_cast<unsigned>(bj) >= nyu) return kInf;
+      if (level < top && (bj ^ old) > 1) {
+        ++level;
+        bi >>= 1;
+        bj >>= 1;
+        enter();
+      } else {
+        tv = ((bj + cv) * size - ov) * inv_dv;
+      }
     }
   }
 }
@@ -440,6 +530,173 @@ RayHit Terrain::castRay(const Vec3& o, const Vec3& d, double t_max) const {
     hit.inside = tg <= tp;
   }
   return hit;
+}
+
+RayHit Terrain::castRay(const Vec3& o, const Vec3& d, double t_max, double t_clear,
+                        int start_level) const {
+  FTSIM_CHECK(o.allFinite() && d.allFinite(), "castRay needs a finite ray");
+  RayHit hit;
+  const double w = hf_.width(), l = hf_.length();
+  // From inside the grid's box the ray meets the plane outside only after
+  // leaving the box: the plane is needed only when the grid has no hit.
+  const bool from_inside = o.x() >= 0 && o.y() >= 0 && o.x() <= w && o.y() <= l;
+  const double tp = from_inside ? kInf : planeHit(o, d, t_max);
+  // The grid's box in x and y and z ≤ zmax, as clipToGrid.
+  const Vec3 inv_d = inverse(d);
+  double t0 = std::max(0.0, t_clear), t1 = std::min(t_max, tp);
+  bool clear = true;
+  if (d.x() != 0) {
+    const double ta = (0 - o.x()) * inv_d.x(), tb = (w - o.x()) * inv_d.x();
+    t0 = std::max(t0, std::min(ta, tb));
+    t1 = std::min(t1, std::max(ta, tb));
+  } else {
+    clear = from_inside || (o.x() >= 0 && o.x() <= w);
+  }
+  if (d.y() != 0) {
+    const double ta = (0 - o.y()) * inv_d.y(), tb = (l - o.y()) * inv_d.y();
+    t0 = std::max(t0, std::min(ta, tb));
+    t1 = std::min(t1, std::max(ta, tb));
+  } else {
+    clear = clear && (from_inside || (o.y() >= 0 && o.y() <= l));
+  }
+  if (d.z() < 0) {
+    t0 = std::max(t0, (zmax_ - o.z()) * inv_d.z());
+  } else if (d.z() > 0) {
+    t1 = std::min(t1, (zmax_ - o.z()) * inv_d.z());
+  } else {
+    clear = clear && !(o.z() > zmax_);
+  }
+  const double tg =
+      clear && t0 <= t1 ? march<false>(o, d, inv_d, t0, t1, start_level, kFineCells) : kInf;
+  if (tg < kInf) {
+    hit.t = tg;
+    hit.inside = true;
+  } else {
+    hit.t = from_inside ? planeHit(o, d, t_max) : tp;
+  }
+  if (hit.hit()) hit.point = o + hit.t * d;
+  return hit;
+}
+
+// The cone's axis c(t) = o + t·a walks the blocks like march(), testing the
+// cone's lowest point over each stretch, (o_z − radius) + t·(a_z − spread),
+// against the block's 3 × 3 neighbourhood max: while the cone's radius
+// radius + spread·t is at most one block, every ray of the cone lies
+// horizontally within that neighbourhood. A level too fine for the radius is
+// left for its parent; the walk stops where it would have to descend below
+// level 1 or below the radius, or where the axis leaves the grid.
+Terrain::Clearance Terrain::coneClearance(const Vec3& o, const Vec3& a, double radius,
+                                          double spread, double t_max, double t_known,
+                                          int start_level) const {
+  FTSIM_CHECK(o.allFinite() && a.allFinite() && radius >= 0 && spread >= 0 && t_known >= 0,
+              "coneClearance needs a finite cone");
+  const int top = levels();
+  const double ozl = o.z() - radius, dzl = a.z() - spread;  // the lowest edge
+  const double zmax = zmax_;
+  double t = t_known, t_end = t_max;
+  bool free_after = false;  // past t_end the cone is above every sample
+  if (dzl < 0) {
+    if (ozl > zmax) t = std::max(t, (zmax - ozl) / dzl);
+  } else {
+    if (ozl > zmax) return {kInf, top};
+    if (dzl > 0) {
+      const double tz = (zmax - ozl) / dzl;
+      if (tz <= t_end) {
+        t_end = tz;
+        free_after = true;
+      }
+    }
+  }
+  if (t >= t_end) return {free_after ? kInf : t, top};
+  // The axis inside the grid's box; from where it leaves, nothing is known.
+  const double cell = hf_.cell(), inv_cell = inv_cell_;
+  const double w = hf_.width(), l = hf_.length();
+  for (int k = 0; k < 2; ++k) {
+    const double hi = k == 0 ? w : l;
+    if (a[k] != 0) {
+      const double ta = (0 - o[k]) / a[k], tb = (hi - o[k]) / a[k];
+      if (std::min(ta, tb) > t) return {t, top};
+      if (std::max(ta, tb) < t_end) {
+        t_end = std::max(ta, tb);
+        free_after = false;
+      }
+    } else if (o[k] < 0 || o[k] > hi) {
+      return {t, top};
+    }
+  }
+  if (t >= t_end) return {free_after ? kInf : t, top};
+
+  const double ou = o.x() * inv_cell, ov = o.y() * inv_cell;
+  const double du = a.x() * inv_cell, dv = a.y() * inv_cell;
+  const int su = du >= 0 ? 1 : -1, sv = dv >= 0 ? 1 : -1;
+  const int cu = du >= 0 ? 1 : 0, cv = dv >= 0 ? 1 : 0;
+  const double inv_du = a.x() != 0 ? cell / a.x() : 1e300;
+  const double inv_dv = a.y() != 0 ? cell / a.y() : 1e300;
+  const int* const lnx = lnx_.data();
+  const int* const lny = lny_.data();
+  const std::size_t* const loff = loff_.data();
+  const float* const hi3 = hi3_all_.data();
+  // Per level: the t up to which the cone's radius fits in one block.
+  double t_fit[32];
+  for (int k = 1; k <= top; ++k) {
+    const double size = kBlockSize[k] * cell;
+    t_fit[k] = radius >= size ? -kInf : spread > 0 ? (size - radius) / spread : kInf;
+  }
+  t_fit[top] = kInf;  // one block holds the whole grid
+
+  int level = std::clamp(start_level, 1, top);
+  while (!(t < t_fit[level])) ++level;  // stops at top
+  int bi = std::clamp(static_cast<int>(ou + t * du), 0, lnx[0] - 1) >> level;
+  int bj = std::clamp(static_cast<int>(ov + t * dv), 0, lny[0] - 1) >> level;
+  double za = ozl + t * dzl;
+  for (;;) {
+    const double size = kBlockSize[level];
+    const double tu = ((bi + cu) * size - ou) * inv_du;
+    const double tv = ((bj + cv) * size - ov) * inv_dv;
+    const double te = std::min(std::min(tu, tv), t_end);
+    const double tl = std::min(te, t_fit[level]);
+    const double zb = ozl + tl * dzl;
+    const double hmax =
+        hi3[loff[level] + static_cast<std::size_t>(bj) * static_cast<std::size_t>(lnx[level]) +
+            static_cast<std::size_t>(bi)];
+    if (std::min(za, zb) <= hmax) {
+      // Clear only until the lowest edge sinks to the max (dzl < 0 here).
+      if (za > hmax) {
+        t = (hmax - ozl) / dzl;
+        za = ozl + t * dzl;
+      }
+      if (level == 1 || !(t < t_fit[level - 1])) return {t, level};
+      --level;
+      const double inv_half = kInvBlockSize[level];
+      const int ui = static_cast<int>((ou + t * du) * inv_half);
+      const int vj = static_cast<int>((ov + t * dv) * inv_half);
+      bi = std::clamp(ui, 2 * bi, std::min(2 * bi + 1, lnx[level] - 1));
+      bj = std::clamp(vj, 2 * bj, std::min(2 * bj + 1, lny[level] - 1));
+      continue;
+    }
+    if (tl >= t_end) return {free_after ? kInf : t_end, level};
+    t = tl;
+    za = zb;
+    if (tl < te) {  // the cone outgrew this level's blocks
+      ++level;
+      bi >>= 1;
+      bj >>= 1;
+      continue;
+    }
+    const int old_i = bi, old_j = bj;
+    if (tu <= tv)
+      bi += su;
+    else
+      bj += sv;
+    if (static_cast<unsigned>(bi) >= static_cast<unsigned>(lnx[level]) ||
+        static_cast<unsigned>(bj) >= static_cast<unsigned>(lny[level]))
+      return {t, level};
+    if (level < top && ((bi ^ old_i) | (bj ^ old_j)) > 1) {
+      ++level;
+      bi >>= 1;
+      bj >>= 1;
+    }
+  }
 }
 
 bool Terrain::occluded(const Vec3& o, const Vec3& d, double t_max) const {

@@ -25,6 +25,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <type_traits>
 
 #include "ftsim/coproc/frame.h"
 
@@ -86,7 +87,19 @@ template <class Socket>
 class SocketChannel : public Channel, public std::enable_shared_from_this<SocketChannel<Socket>> {
  public:
   SocketChannel(Socket socket, std::uint32_t max_payload)
-      : socket_(std::move(socket)), max_payload_(max_payload) {}
+      : socket_(std::move(socket)), max_payload_(max_payload) {
+    // Local (Unix-domain) connections: a send buffer that holds a whole
+    // navigation job or result (~1 MB) lets a frame cross in one or two
+    // wake-ups of the reader instead of one per default-sized buffer
+    // (~200 KB), each a context switch on a busy host. The kernel caps the
+    // size (net.core.wmem_max); failure leaves the default. TCP keeps the
+    // kernel's autotuning.
+    if constexpr (std::is_same_v<typename Socket::protocol_type,
+                                 boost::asio::local::stream_protocol>) {
+      boost::system::error_code ignored;
+      socket_.set_option(boost::asio::socket_base::send_buffer_size(kLocalSendBuffer), ignored);
+    }
+  }
 
   void start(FrameHandler on_frame, CloseHandler on_close) override {
     on_frame_ = std::move(on_frame);
@@ -175,6 +188,7 @@ class SocketChannel : public Channel, public std::enable_shared_from_this<Socket
     on_frame_ = nullptr;
   }
 
+  static constexpr int kLocalSendBuffer = 4 << 20;  // [bytes]
   Socket socket_;
   std::uint32_t max_payload_;
   std::array<std::uint8_t, kHeaderSize> header_{};

@@ -70,14 +70,23 @@ class Encoder {
   std::size_t size() const { return buf_.size(); }
 
  private:
-  // resize + memcpy rather than insert: GCC 12 warns falsely
-  // (-Wstringop-overflow) on small vector inserts at -O3.
+  // Small appends: resize + memcpy rather than insert, since GCC 12 warns
+  // falsely (-Wstringop-overflow) on small vector inserts at -O3. Bulk
+  // appends (images, frame payloads) insert instead, which copies once rather
+  // than zero-filling the new bytes and then copying over them; kept out of
+  // line so the same false warnings cannot see a small source object.
   void append(const void* p, std::size_t n) {
     if (n == 0) return;
+    if (n >= kBulkAppend) return appendBulk(p, n);
     const std::size_t at = buf_.size();
     buf_.resize(at + n);
     std::memcpy(buf_.data() + at, p, n);
   }
+  [[gnu::noinline]] void appendBulk(const void* p, std::size_t n) {
+    const auto* b = static_cast<const std::uint8_t*>(p);
+    buf_.insert(buf_.end(), b, b + n);
+  }
+  static constexpr std::size_t kBulkAppend = 4096;
   Bytes buf_;
 };
 

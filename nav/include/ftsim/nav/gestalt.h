@@ -25,9 +25,13 @@
 //      Otherwise the cell is unknown (`unknown`, or `unknown-rovers` where
 //      the patch leaves the grid).
 //   5. Traversability analysis — with h = obst-height: step e = max − min of
-//      the patch's cell mean heights (raw heights, as the seed states, so a
-//      slope steeper than about atan(h/3 / patch span) also reads as a step):
-//      none below h/3, else 127·(1 − e/h), step-obst at e ≥ h; roughness
+//      the patch's cell mean heights; with step-from-plane (the default) the
+//      smaller of that raw range and the range of the same cell means above
+//      the patch's fitted plane (measured vertically). The seed computes its
+//      hazards from "the plane parameters"; on raw heights alone any slope
+//      steeper than atan(h/3 / patch span) — 3.8° over a 1 m patch — or a
+//      gentle undulation reads as a step, which is the pitch test's job.
+//      None below h/3, else 127·(1 − e/h), step-obst at e ≥ h; roughness
 //      r = RMS plane residual: none below f·h/3, else 255·(1 − f·r/h),
 //      rough-obst at f·r ≥ h; pitch s = plane slope: 255·(1 − s/max-pitch),
 //      pitch-obst at s ≥ max-pitch; border: a known cell with an unknown
@@ -46,7 +50,8 @@
 //      faces the goal — the rear for backward arcs — after step-length),
 //      peak 255 for the direction of travel toward the goal and 128 for the
 //      other; point turns sit one index beyond the hardest forward arcs;
-//      certainty waypoint-certainty. Merge, select: see selectArc().
+//      certainty waypoint-certainty. Merge, select (safe arcs first, point
+//      turns only when no arc is safe): see selectArc().
 //
 // Everything except the host times is bit-deterministic: the same inputs give
 // byte-identical `canonicalBytes(output)` on a given host (ISA, compiler and
@@ -132,6 +137,16 @@ struct VoteRow {
 /// arc (lower middle for an even run) of the longest run of adjacent equal
 /// votes. Runs do not cross from the forward to the backward arcs or into
 /// the point turns; between runs of equal length the first wins.
+///
+/// gestaltStep applies it to the arcs it may drive: the forward and backward
+/// arcs that are not vetoed, or — only when all of those are vetoed — the
+/// point turns that are not (the others' votes count as 0 there). A point
+/// turn is the way out when no arc is safe, not a rival of the arcs: its
+/// hazard vote covers only the cells under its sweep, which are nearly
+/// always known and good, so in a plain maximum it would beat every arc
+/// over merely mediocre terrain and the next step would turn back toward
+/// the goal (a ±point-turn-amount oscillation). With nothing safe the rule
+/// runs over every vote and the step is not `safe`.
 std::size_t selectArc(std::span<const std::uint8_t> merged, std::span<const Arc> arcs);
 
 // Work counts and host time -----------------------------------------------

@@ -37,6 +37,13 @@ namespace ftsim::nav {
 enum class HazardTest { kStep, kRough, kPitch, kBorder };
 std::span<const EnumName<HazardTest>> enumNames(HazardTest);
 
+/// What the configuration-space patch covers (`patch-extent`).
+enum class PatchExtent {
+  kWidth,      ///< a rover-width square (the seed: obstacles grow by half the width)
+  kFootprint,  ///< the square holding the rover's length × width footprint at any heading
+};
+std::span<const EnumName<PatchExtent>> enumNames(PatchExtent);
+
 /// A (goodness, certainty) pair, each in [0, 255].
 using HazardValue = std::array<int, 2>;
 
@@ -71,6 +78,11 @@ struct GestaltParams {
   double eigen_ratio = 2.0;         ///< min λ_mid/λ_min of the scatter matrix for a valid plane
   double min_cell_coverage = 0.5;   ///< min covered fraction of the patch in each of x and y
   double roughness_fraction = 1.0;  ///< the seed's "roughness fraction" (not in Table 1)
+  /// Step heights relative to the patch plane (not in Table 1; see gestalt.h):
+  /// e = min(raw range, range above the plane); false: the raw range only.
+  bool step_from_plane = true;
+  /// What the configuration-space patch covers (not in Table 1; see gestalt.h).
+  PatchExtent patch_extent = PatchExtent::kWidth;
 
   // Hazard (goodness, certainty) pairs -------------------------------------
   HazardValue unknown = {11, 0};        ///< cell without enough data
@@ -85,7 +97,7 @@ struct GestaltParams {
 
   // Rover ------------------------------------------------------------------
   double rover_length = 1.04;  ///< [m]
-  double rover_width = 0.84;   ///< [m] the configuration-space patch is this wide
+  double rover_width = 0.84;   ///< [m] (and the configuration-space patch, see patch-extent)
   double obst_height = 0.20;   ///< [m] tallest traversable obstacle h (clearance)
   double wheel_radius = 0.10;  ///< [m] carried for the rover model; no hazard formula uses it
   double max_pitch = 25.0 * std::numbers::pi / 180.0;  ///< [rad] maximum allowed slope
@@ -95,7 +107,8 @@ struct GestaltParams {
   int xelts() const { return static_cast<int>(std::lround((xN - x0) / xstep)); }
   int yelts() const { return static_cast<int>(std::lround((yN - y0) / ystep)); }
   /// Half-size of the configuration-space patch in cells: the patch is the
-  /// (2r+1)² cells a rover-width square centred on the cell overlaps.
+  /// (2r+1)² cells a square of side rover-width (patch-extent width) or
+  /// √(length² + width²) (footprint) centred on the cell overlaps.
   int patchRadiusX() const { return patchRadius(xstep); }
   int patchRadiusY() const { return patchRadius(ystep); }
   bool testEnabled(HazardTest t) const;
@@ -134,6 +147,13 @@ struct GestaltParams {
       "min fraction of the patch covered by range data in each of x and y; in [0, 1]");
     v("roughness-fraction", roughness_fraction, "",
       "roughness fraction f: no hazard while residual < f*h/3; goodness 255(1-min(1,f*r/h))");
+    v("step-from-plane", step_from_plane, "",
+      "step e = smaller of the patch's raw elevation range and its range above the patch "
+      "plane (a slope is not a step); false: the raw range only");
+    v("patch-extent", patch_extent, "",
+      "configuration-space patch: width (a rover-width square, the seed's half-width growth) or "
+      "footprint (the square holding the rover footprint at any heading: side "
+      "sqrt(length^2 + width^2))");
     v("unknown", unknown, "", "(goodness, certainty) of a cell without enough data");
     v("unknown-rovers", unknown_rovers, "",
       "(goodness, certainty) of a cell whose rover-sized patch leaves the grid");
@@ -160,7 +180,10 @@ struct GestaltParams {
 
  private:
   int patchRadius(double step) const {
-    return std::max(0, static_cast<int>(std::ceil(rover_width / (2.0 * step) - 0.5 - 1e-9)));
+    const double side = patch_extent == PatchExtent::kWidth
+                            ? rover_width
+                            : std::sqrt(rover_length * rover_length + rover_width * rover_width);
+    return std::max(0, static_cast<int>(std::ceil(side / (2.0 * step) - 0.5 - 1e-9)));
   }
 };
 

@@ -189,6 +189,7 @@ struct CycleView {
   const coproc::StereoJobResult& stereo;   ///< forward pair
   const nav::GestaltOutput& gestalt;       ///< accepted step
   const vision::StereoModels& raw_models;  ///< forward pair, rover frame
+  const world::Scene* scene = nullptr;     ///< ground truth, for drawing (may be null)
 };
 
 class Traverse {

@@ -120,11 +120,28 @@ struct CameraRays {
     float ifov;        ///< [rad] angle to the neighbouring pixels' rays; < 0: pixel has no ray
     float body_t;      ///< [m] where the ray meets the rover's own body, or ∞
   };
+  /// A cone holding the rays of one kBundle × kBundle tile of pixels: every
+  /// ray o + t·d of the tile has |o − apex| ≤ radius [m] and |d − axis| ≤
+  /// spread (so it stays within radius + spread·t of the axis), with margin
+  /// for rounding; the renderer skips the ground such cones clear.
+  struct Bundle {
+    Vec3 apex = Vec3::Zero(), axis = Vec3::Zero();
+    double radius = 0, spread = 0;
+    bool empty = true;  ///< no pixel of the tile has a ray
+  };
+  static constexpr int kBundle = 4;  ///< [px] tile side of a bundle
+
   vision::CameraModel model;  ///< rover frame
   std::vector<Ray> rays;      ///< row-major, width × height
+  /// Row-major, ⌈width/kBundle⌉ × ⌈height/kBundle⌉, from rayBundles(); must
+  /// be recomputed whenever `rays` change (empty: the renderer computes them).
+  std::vector<Bundle> bundles;
 };
 
+/// The ray table of `model` (rover frame), with its bundles.
 CameraRays buildRays(const vision::CameraModel& model, std::span<const BodyBox> body);
+/// The bundles of `rays` (CameraRays::bundles).
+std::vector<CameraRays::Bundle> rayBundles(const CameraRays& rays);
 
 class StereoRig {
  public:

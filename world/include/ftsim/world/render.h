@@ -25,6 +25,7 @@
 
 #include <cstdint>
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "ftsim/base/params.h"
 #include "ftsim/vision/pose.h"
@@ -101,9 +102,22 @@ class StereoRenderer {
 
  private:
   struct Frame;
+  /// Where the rays of one image tile are known to clear the ground.
+  struct TileClearance {
+    double t = 0;   ///< [m] every ray of the tile is clear of the ground before this
+    int level = 0;  ///< block level for the rays' own march to start at
+  };
+  struct Cast;  // one pixel's ray, cast
   Frame frame(const vision::Pose& pose) const;
-  void pixel(const Frame& f, const CameraRays::Ray& ray, int x, int y, std::uint64_t noise_seed,
-             std::uint8_t* out, float* range) const;
+  /// One entry per kTile × kTile tile of `rays`, row-major.
+  std::vector<TileClearance> tileClearances(const Frame& f, const CameraRays& rays) const;
+  /// Image row `y` of one camera: every ray of the row cast first, then
+  /// every pixel shaded (`casts` is scratch space).
+  void renderRow(const Frame& f, const CameraRays& rays, const TileClearance* clear, int y,
+                 std::uint64_t noise_seed, std::uint8_t* out, float* range,
+                 std::vector<Cast>& casts) const;
+  void shade(const Frame& f, const CameraRays::Ray& ray, const Cast& cast, int x, int y,
+             std::uint64_t noise_seed, std::uint8_t* out, float* range) const;
   /// Whether the rover's body or mast shades `p_body` (rover frame) from
   /// the sun (`inv_sun`: componentwise inverse of the sun direction, rover frame).
   bool bodyShadow(const Vec3& p_body, const Vec3& sun_body, const Vec3& inv_sun) const;

@@ -102,8 +102,31 @@ class Terrain {
   /// The first point of the ground hit by origin + t·dir (dir a unit
   /// vector) for 0 ≤ t ≤ t_max [m]; a miss has t = ∞.
   RayHit castRay(const Vec3& origin, const Vec3& dir, double t_max) const;
+  /// castRay for a ray already known to clear the ground for 0 ≤ t < t_clear
+  /// [m] (from coneClearance of a cone holding it): the march starts at
+  /// t_clear, in blocks of level `start_level`. Same hit as castRay.
+  RayHit castRay(const Vec3& origin, const Vec3& dir, double t_max, double t_clear,
+                 int start_level) const;
   /// Whether the ground blocks origin + t·dir for 0 ≤ t ≤ t_max (early exit).
   bool occluded(const Vec3& origin, const Vec3& dir, double t_max) const;
+
+  /// Result of coneClearance.
+  struct Clearance {
+    double t = 0;   ///< [m] the cone is clear of the ground for t < this (∞: for good)
+    int level = 1;  ///< the block level the walk ended at (a start level for its rays)
+  };
+  /// "Free up to here" for a bundle of rays (the pixels of an image tile):
+  /// a distance T [m] such that every ray p(t) = o + t·d with
+  /// |o − apex| ≤ `radius` [m] and |d − axis| ≤ `spread` (so |p(t) − (apex +
+  /// t·axis)| ≤ radius + spread·t) stays above the heightfield for
+  /// 0 ≤ t < min(T, t_max), given that it does for t < `t_known` (e.g. from an
+  /// enclosing cone, whose end level is a good `start_level`). Found by
+  /// marching the cone's axis through a dilated copy of the max levels (each
+  /// block's max over its 3 × 3 neighbourhood, which holds the whole cone
+  /// while its radius is at most one block) with the cone's lowest edge;
+  /// conservative.
+  Clearance coneClearance(const Vec3& apex, const Vec3& axis, double radius, double spread,
+                          double t_max, double t_known = 0, int start_level = 1 << 30) const;
 
   /// The levels of the min/max structure above the cells (level k ≥ 1 keeps
   /// blocks of 2^k × 2^k cells): how many, and one block's range [m].
@@ -120,8 +143,9 @@ class Terrain {
   };
   template <bool kShadow>
   double march(const Vec3& o, const Vec3& d, const Vec3& inv_d, double t_begin, double t_end,
-               int start_level) const;
+               int start_level, int fine_cells = 0) const;
   double planeHit(const Vec3& o, const Vec3& d, double t_max) const;
+  Vec3 shadingNormalAnywhere(double x, double y) const;
 
   Heightfield hf_;
   GroundPlane plane_;
@@ -131,6 +155,9 @@ class Terrain {
   std::vector<int> lnx_, lny_;
   std::vector<std::size_t> loff_;
   std::vector<float> hi_all_, lo_all_;
+  // Per level ≥ 1 (offset loff_, like hi_all_): the max of the 3 × 3 blocks
+  // around each block (coneClearance).
+  std::vector<float> hi3_all_;
   float zmin_ = 0, zmax_ = 0;
   double inv_cell_ = 1;
 };
@@ -165,5 +192,44 @@ class ShadowMap {
   bool night_ = false;  // the sun is below the horizon
   std::vector<float> depth_;
 };
+
+// Inline: called once per rendered pixel.
+
+inline Vec3 Terrain::shadingNormal(double x, double y) const {
+  const int nx = hf_.nx(), ny = hf_.ny();
+  const double u = x * inv_cell_, v = y * inv_cell_;
+  // Interior cells (one sample of margin): central differences from the
+  // 4 × 4 samples around the cell, interpolated bilinearly.
+  if (!(u >= 1 && v >= 1 && u < nx - 2 && v < ny - 2)) return shadingNormalAnywhere(x, y);
+  const int i = static_cast<int>(u), j = static_cast<int>(v);
+  const double s = u - i, r = v - j;
+  const std::size_t w = static_cast<std::size_t>(nx);
+  const float* p =
+      hf_.samples().data() + static_cast<std::size_t>(j) * w + static_cast<std::size_t>(i);
+  const std::ptrdiff_t sw = static_cast<std::ptrdiff_t>(w);
+  // ×2 cells, at corners (i, j), (i+1, j), (i, j+1), (i+1, j+1).
+  const double gx0 = p[1] - p[-1], gx1 = p[2] - p[0];
+  const double gx2 = p[w + 1] - p[w - 1], gx3 = p[w + 2] - p[w];
+  const double gy0 = p[w] - p[-sw], gy1 = p[w + 1] - p[1 - sw];
+  const double gy2 = p[2 * w] - p[0], gy3 = p[2 * w + 1] - p[1];
+  const double w00 = (1 - s) * (1 - r), w10 = s * (1 - r), w01 = (1 - s) * r, w11 = s * r;
+  const double half = 0.5 * inv_cell_;
+  const double ggx = (w00 * gx0 + w10 * gx1 + w01 * gx2 + w11 * gx3) * half;
+  const double ggy = (w00 * gy0 + w10 * gy1 + w01 * gy2 + w11 * gy3) * half;
+  return Vec3(-ggx, -ggy, 1).normalized();
+}
+
+inline double ShadowMap::depthAt(double x, double y) const {
+  if (night_) return std::numeric_limits<double>::infinity();
+  if (depth_.empty()) return 0;
+  const double u = x / cell_, v = y / cell_;
+  if (!(u >= 0 && v >= 0 && u <= nx_ - 1 && v <= ny_ - 1)) return 0;
+  const int i = std::min(static_cast<int>(u), nx_ - 2), j = std::min(static_cast<int>(v), ny_ - 2);
+  const double s = u - i, r = v - j;
+  const float* p = &depth_[static_cast<std::size_t>(j) * static_cast<std::size_t>(nx_) +
+                           static_cast<std::size_t>(i)];
+  const std::size_t st = static_cast<std::size_t>(nx_);
+  return (1 - r) * ((1 - s) * p[0] + s * p[1]) + r * ((1 - s) * p[st] + s * p[st + 1]);
+}
 
 }  // namespace ftsim::world

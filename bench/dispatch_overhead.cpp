@@ -1,0 +1,678 @@
+// Host cost of dispatching navigation jobs to co-processor worker processes
+// (issue 6, "Measure"): what the master pays, in host time, for running a
+// navigation cycle under dmr-spatial on two local `ftsim-coproc` workers
+// instead of in its own process.
+//
+//   dispatch_overhead [--json] [--reps N] [--echo-batch N] [--coproc PATH]
+//
+// Cases, all measured in the same run and interleaved (every repetition runs
+// each variant once, in an order that alternates between repetitions, so
+// slow drift of the shared host's load hits all of them alike):
+//
+//   nav_cycle     one navigation cycle's jobs: a StereoJob on the 512×512
+//                 front-hazard pair of the default scenario at its start pose
+//                 (rendered once, before timing) and a GestaltJob on its range
+//                 points with the initial map. A cycle is what the traverse
+//                 loop does per step: encode the stereo job, run it, decode
+//                 the accepted result, encode the GESTALT job, run it, decode.
+//                 Variants: in-process on the master (InProcessComputer) with
+//                 one OpenCV thread — the master is one processor, as each
+//                 co-processor is — and dmr-spatial over two workers
+//                 (WorkerPool + PoolRunner + PolicyComputer). overhead_pct =
+//                 (dmr − in-process) / in-process × 100; target ≤ 5 %. Also
+//                 in-process with every core (OpenCV default threads), for
+//                 reference only. The breakdown separates the round trip of
+//                 each replica, the master's pool bookkeeping, its digests and
+//                 vote, the frame work on either side (encodes, decodes,
+//                 CRC-32C) and the whole-body copies the pool and the policy
+//                 make around it (both replayed on the real bytes), the XXH3
+//                 digests and the bytes moved per cycle. cpu_overhead_pct is
+//                 the load-independent view: (master CPU + one worker's CPU
+//                 in a dmr cycle − CPU of the in-process cycle) / the latter
+//                 × 100 — about what the overhead would be with the replicas
+//                 on cores of their own and no other load.
+//   empty_job     round trip of an empty echo job to one worker [µs].
+//   payload_1mib  echo of a 1 MiB payload to one worker; mib_per_s counts the
+//                 payload in both directions (2 MiB per round trip).
+//
+// The workers keep the OpenCV default thread count (they are separate
+// processes; their stereo correlator stripes over every core). With two
+// replicas on a 2-core host each replica gets one core on average, which is
+// what the one-thread in-process reference gets.
+//
+// Figures are medians over the repetitions (p10 – p90 in the table); CPU
+// times (this process, and each worker from /proc/PID/task/*/schedstat) stay
+// honest when other processes share the host. Load averages at the start and
+// the end are printed.
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <opencv2/core/utility.hpp>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "ftsim/base/json.h"
+#include "ftsim/coproc/crc32c.h"
+#include "ftsim/coproc/frame.h"
+#include "ftsim/coproc/jobs.h"
+#include "ftsim/coproc/nav_jobs.h"
+#include "ftsim/nav/gestalt.h"
+#include "ftsim/rh_proc/redundancy.h"
+#include "ftsim/rh_proc/traverse.h"
+#include "ftsim/rh_proc/worker_pool.h"
+#include "ftsim/voter/vote.h"
+#include "ftsim/world/camera_rig.h"
+#include "ftsim/world/render.h"
+#include "ftsim/world/scenario.h"
+#include "ftsim/world/world_params.h"
+
+namespace {
+
+using namespace ftsim;
+using coproc::Bytes;
+using coproc::JobKind;
+using Clock = std::chrono::steady_clock;
+
+constexpr const char* kUsage =
+    "Usage: dispatch_overhead [--json] [--reps N] [--echo-batch N] [--coproc PATH]\n"
+    "Host cost of running a navigation cycle's jobs (stereo + GESTALT) under\n"
+    "dmr-spatial on two local ftsim-coproc workers versus in the master's own\n"
+    "process, plus the round trip of an empty echo job and 1 MiB echo throughput.\n"
+    "\n"
+    "Options:\n"
+    "  --json            one JSON object per case (key \"case\") instead of a table\n"
+    "  --reps N          repetitions of every case, interleaved; >= 15 (default 15)\n"
+    "  --echo-batch N    echo round trips per repetition and echo case; 1..10000\n"
+    "                    (default 20)\n"
+    "  --coproc PATH     the worker executable (default: ftsim-coproc beside this\n"
+    "                    binary, or $FTSIM_COPROC)\n"
+    "  -h, --help        show this help\n";
+
+[[noreturn]] void usageError(const std::string& msg) {
+  std::fprintf(stderr, "dispatch_overhead: %s (see dispatch_overhead --help)\n", msg.c_str());
+  std::exit(2);
+}
+
+// A failed run (not a usage error): unwinds, so the worker pool shuts its
+// workers down and removes its runtime directory; main prints it, exit 1.
+struct RunFailed : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+[[noreturn]] void fail(const std::string& msg) { throw RunFailed(msg); }
+
+double msSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+double cpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+
+// CPU time of every thread of another process [ms] (schedstat: ns on CPU).
+double processCpuMs(pid_t pid) {
+  double ns = 0;
+  std::error_code ec;
+  const std::filesystem::path tasks = "/proc/" + std::to_string(pid) + "/task";
+  for (const auto& t : std::filesystem::directory_iterator(tasks, ec)) {
+    std::ifstream in(t.path() / "schedstat");
+    double run = 0;
+    if (in >> run) ns += run;
+  }
+  return ns * 1e-6;
+}
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(pos));
+  const auto hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+double loadAvg1() {
+  double l[1] = {NAN};
+  return ::getloadavg(l, 1) == 1 ? l[0] : NAN;
+}
+
+// Samples by figure name.
+class Samples {
+ public:
+  void add(const std::string& key, double v) { values_[key].push_back(v); }
+  double median(const std::string& key) const { return quantile(at(key), 0.5); }
+  double q(const std::string& key, double p) const { return quantile(at(key), p); }
+  const std::vector<double>& at(const std::string& key) const {
+    static const std::vector<double> kNone;
+    const auto it = values_.find(key);
+    return it == values_.end() ? kNone : it->second;
+  }
+
+ private:
+  std::map<std::string, std::vector<double>> values_;
+};
+
+// Wraps the pool runner to time what happens inside it (the pool's dispatch
+// and wait) apart from what the policy does around it (digests, vote).
+class TimedRunner : public rh_proc::ReplicaRunner {
+ public:
+  explicit TimedRunner(rh_proc::ReplicaRunner& inner) : inner_(inner) {}
+  std::vector<rh_proc::Execution> runOnCoprocessors(JobKind kind, const Bytes& body,
+                                                    const std::vector<int>& slots) override {
+    const auto t0 = Clock::now();
+    auto ex = inner_.runOnCoprocessors(kind, body, slots);
+    pool_ms += msSince(t0);
+    return ex;
+  }
+  rh_proc::Execution runOnMaster(JobKind kind, const Bytes& body) override {
+    ++master_runs;
+    return inner_.runOnMaster(kind, body);
+  }
+  int coprocessors() const override { return inner_.coprocessors(); }
+
+  double pool_ms = 0;
+  int master_runs = 0;
+
+ private:
+  rh_proc::ReplicaRunner& inner_;
+};
+
+// Everything a cycle needs, built once outside the timed loop.
+struct CycleInputs {
+  vision::StereoParams stereo;
+  cv::Mat left, right;
+  vision::StereoModels models;
+  nav::GestaltParams gestalt;
+  nav::MapState map;
+  vision::Pose estimate;
+  Eigen::Vector2d goal;
+};
+
+struct JobTiming {
+  double computer_ms = 0;  // JobComputer::run
+  rh_proc::JobDecision decision;
+};
+
+struct CycleResult {
+  double total_ms = 0, cpu_ms = 0;
+  double codec_ms = 0;  // job encodes + result decodes on the master
+  JobTiming stereo, gestalt;
+  Bytes stereo_body, gestalt_body;
+};
+
+CycleResult runCycle(rh_proc::JobComputer& computer, const CycleInputs& in) {
+  CycleResult r;
+  const double c0 = cpuMs();
+  const auto t0 = Clock::now();
+  auto t = Clock::now();
+  r.stereo_body = coproc::encode(coproc::StereoJob{in.stereo, in.left, in.right, in.models});
+  r.codec_ms += msSince(t);
+  t = Clock::now();
+  r.stereo.decision = computer.run(JobKind::kStereo, r.stereo_body);
+  r.stereo.computer_ms = msSince(t);
+  if (!r.stereo.decision.accepted) fail("the stereo job produced no accepted result");
+  t = Clock::now();
+  const coproc::StereoJobResult sr = coproc::decodeStereoResult(*r.stereo.decision.accepted);
+  r.gestalt_body =
+      coproc::encode(coproc::GestaltJob{in.gestalt, in.map, sr.points, in.estimate, in.goal});
+  r.codec_ms += msSince(t);
+  t = Clock::now();
+  r.gestalt.decision = computer.run(JobKind::kGestalt, r.gestalt_body);
+  r.gestalt.computer_ms = msSince(t);
+  if (!r.gestalt.decision.accepted) fail("the GESTALT job produced no accepted result");
+  t = Clock::now();
+  const nav::GestaltOutput go = coproc::decodeGestaltResult(*r.gestalt.decision.accepted);
+  r.codec_ms += msSince(t);
+  r.total_ms = msSince(t0);
+  r.cpu_ms = cpuMs() - c0;
+  volatile std::uint32_t sink = go.chosen;
+  (void)sink;
+  return r;
+}
+
+// The frame work of one job on the master (encode + send side, then receive
+// + decode side, the copies PoolRunner and the policy make included) and on
+// a worker, replayed on the real bytes of one replica. [ms]
+struct FrameWork {
+  double master_ms = 0;  // coproc frame work on the master: encodes, CRC, decode
+  double copies_ms = 0;  // whole-body copies rh_proc makes around it
+  double worker_ms = 0, crc_ms = 0;
+  std::size_t sent = 0, received = 0;  // frame bytes, header included
+};
+
+FrameWork frameWork(JobKind kind, const Bytes& body, const Bytes& result) {
+  FrameWork w;
+  const auto k = static_cast<std::uint16_t>(kind);
+  // Master: the body copies into JobRequest (PoolRunner) and JobMessage
+  // (WorkerPool::dispatchNext), then message and frame encodes (CRC).
+  auto t = Clock::now();
+  Bytes req_body = body;
+  coproc::JobMessage msg{k, req_body};
+  w.copies_ms += msSince(t);
+  t = Clock::now();
+  const Bytes job_frame = coproc::encodeFrame({coproc::MessageType::kJob, 1, coproc::encode(msg)});
+  w.master_ms += msSince(t);
+  w.sent = job_frame.size();
+  // Worker: verify, decode the job message; encode result message and frame.
+  t = Clock::now();
+  const auto jh = coproc::parseHeader(job_frame);
+  const std::span<const std::uint8_t> jp(job_frame.data() + coproc::kHeaderSize,
+                                         job_frame.size() - coproc::kHeaderSize);
+  if (jh.error || coproc::verifyPayload(jh.header, jp)) fail("job frame does not verify");
+  Bytes jp_copy(jp.begin(), jp.end());  // the channel's read buffer
+  const coproc::JobMessage jm = coproc::decodeJob(jp_copy);
+  const Bytes result_frame = coproc::encodeFrame(
+      {coproc::MessageType::kResult, 1,
+       coproc::encode(coproc::ResultMessage{k, coproc::JobStatus::kOk, "", result})});
+  w.worker_ms += msSince(t);
+  w.received = result_frame.size();
+  // Master: verify and decode the result message; then PoolRunner's and the
+  // policy's copies of the result.
+  t = Clock::now();
+  const auto rh = coproc::parseHeader(result_frame);
+  Bytes rp(result_frame.begin() + coproc::kHeaderSize, result_frame.end());
+  if (rh.error || coproc::verifyPayload(rh.header, rp)) fail("result frame does not verify");
+  const coproc::ResultMessage rm = coproc::decodeResult(rp);
+  w.master_ms += msSince(t);
+  t = Clock::now();
+  const Bytes exec_copy = rm.body;        // PoolRunner: Execution::result
+  const Bytes accepted_copy = exec_copy;  // the policy: JobDecision::accepted
+  w.copies_ms += msSince(t);
+  // CRC-32C alone, over both payloads, as computed on each side (×2).
+  t = Clock::now();
+  volatile std::uint32_t c = coproc::crc32c(jp) ^ coproc::crc32c(rp);
+  c = c ^ coproc::crc32c(jp) ^ coproc::crc32c(rp);
+  w.crc_ms = msSince(t);
+  if (jm.body.size() != body.size() || accepted_copy.size() != result.size())
+    fail("frame replay lost bytes");
+  return w;
+}
+
+struct Options {
+  bool json = false;
+  int reps = 15;
+  int echo_batch = 20;
+  std::string coproc_path;
+};
+
+int run(const Options& opt) {
+  const bool json = opt.json;
+  const int reps = opt.reps;
+  const int echo_batch = opt.echo_batch;
+  const std::string& coproc_path = opt.coproc_path;
+  spdlog::set_level(spdlog::level::warn);
+
+  const double load_start = loadAvg1();
+
+  // --- Inputs, built once: the default scenario at its start pose. ---------
+  const world::ScenarioParams scenario;
+  const world::WorldParams wp;
+  const rh_proc::TraverseParams tp;
+  const world::Scene scene = world::makeScene(scenario);
+  const world::StereoRenderer renderer(scene, wp.rover, wp.render, scenario.sun);
+  const world::StereoRig rig(tp.camera, *wp.cameras.find(tp.camera), wp.rover);
+  const vision::Pose pose = world::settle(scene.terrain(), wp.rover, scenario.start[0],
+                                          scenario.start[1], scenario.startYaw());
+  const world::StereoFrame frame = renderer.render(rig, pose, 0);
+  CycleInputs in;
+  in.stereo = tp.stereo;
+  in.left = frame.left.image;
+  in.right = frame.right.image;
+  in.models = rig.models();
+  in.gestalt = nav::GestaltParams{};
+  in.map = nav::initMap(in.gestalt, pose);
+  in.estimate = pose;
+  in.goal = scenario.goalPoint();
+  if (in.left.cols != 512 || in.left.rows != 512)
+    fail("expected a 512x512 pair, rendered " + std::to_string(in.left.cols) + "x" +
+         std::to_string(in.left.rows));
+
+  // --- Computers. -----------------------------------------------------------
+  rh_proc::InProcessComputer in_process;
+  rh_proc::WorkerPool pool(coproc_path, {"ppc7455-1000", "ppc7455-1000"});
+  try {
+    pool.start();
+  } catch (const std::exception& e) {
+    fail(std::string("cannot start the workers: ") + e.what());
+  }
+  rh_proc::PoolRunner pool_runner(pool, "rad750-133");
+  TimedRunner timed(pool_runner);
+  rh_proc::RedundancyParams rp;
+  rp.policy = rh_proc::Policy::kDmrSpatial;
+  rh_proc::PolicyComputer dmr(rp, timed);
+  const int default_threads = cv::getNumThreads();
+
+  auto inProcess = [&](int threads) {
+    cv::setNumThreads(threads);
+    CycleResult r = runCycle(in_process, in);
+    cv::setNumThreads(default_threads);
+    return r;
+  };
+  std::vector<double> worker_cpu0(2);
+  auto dmrCycle = [&](double* pool_ms, double* worker_cpu_ms) {
+    for (int s = 0; s < 2; ++s) worker_cpu0[s] = processCpuMs(pool.pid(s));
+    timed.pool_ms = 0;
+    CycleResult r = runCycle(dmr, in);
+    *pool_ms = timed.pool_ms;
+    *worker_cpu_ms = 0;
+    for (int s = 0; s < 2; ++s) *worker_cpu_ms += (processCpuMs(pool.pid(s)) - worker_cpu0[s]) / 2;
+    return r;
+  };
+
+  // --- Warm-up and a check that both paths accept the same results. --------
+  const CycleResult w_in = inProcess(1);
+  const CycleResult w_all = inProcess(default_threads);
+  double w_pool = 0, w_cpu = 0;
+  const CycleResult w_dmr = dmrCycle(&w_pool, &w_cpu);
+  if (*w_in.stereo.decision.accepted != *w_dmr.stereo.decision.accepted ||
+      *w_in.gestalt.decision.accepted != *w_dmr.gestalt.decision.accepted ||
+      *w_in.stereo.decision.accepted != *w_all.stereo.decision.accepted)
+    fail("in-process and dmr-spatial accepted different results (fault-free runs must agree)");
+  const Bytes stereo_result = *w_dmr.stereo.decision.accepted;
+  const Bytes gestalt_result = *w_dmr.gestalt.decision.accepted;
+
+  const Bytes empty_body = coproc::encodeEchoJob({0, {}});
+  Bytes mib(1u << 20);
+  for (std::size_t i = 0; i < mib.size(); ++i)
+    mib[i] = static_cast<std::uint8_t>((i * 2654435761u) >> 24);
+  const Bytes mib_body = coproc::encodeEchoJob({0, mib});
+  auto echo = [&](const Bytes& body, const Bytes& expect, bool compare) {
+    const auto t0 = Clock::now();
+    std::vector<rh_proc::JobOutcome> out =
+        pool.run({rh_proc::JobRequest{0, JobKind::kEcho, body, std::chrono::milliseconds(0)}});
+    const double ms = msSince(t0);
+    if (out.size() != 1 || !out[0].completed || out[0].result.status != coproc::JobStatus::kOk)
+      fail("an echo job did not complete");
+    if (out[0].result.body.size() != expect.size() || (compare && out[0].result.body != expect))
+      fail("an echo came back different");
+    return ms;
+  };
+  const Bytes nothing;
+  echo(empty_body, nothing, true);
+  echo(mib_body, mib, true);
+
+  // --- Timed, interleaved repetitions. --------------------------------------
+  Samples s;
+  int mismatches = 0, losses = 0, retries = 0, fallbacks = 0;
+  const int spawned_before = pool.spawned();
+  for (int rep = 0; rep < reps; ++rep) {
+    // Three variants in a rotating order.
+    for (int k = 0; k < 3; ++k) {
+      const int variant = (rep + k) % 3;
+      if (variant == 0) {
+        const CycleResult r = inProcess(1);
+        s.add("in_ms", r.total_ms);
+        s.add("in_cpu_ms", r.cpu_ms);
+        s.add("in_codec_ms", r.codec_ms);
+        s.add("in_stereo_ms", r.stereo.computer_ms);
+        s.add("in_gestalt_ms", r.gestalt.computer_ms);
+      } else if (variant == 1) {
+        const CycleResult r = inProcess(default_threads);
+        s.add("all_ms", r.total_ms);
+      } else {
+        double pool_ms = 0, wcpu = 0;
+        const CycleResult r = dmrCycle(&pool_ms, &wcpu);
+        s.add("dmr_ms", r.total_ms);
+        s.add("dmr_cpu_ms", r.cpu_ms);
+        s.add("dmr_worker_cpu_ms", wcpu);
+        s.add("dmr_codec_ms", r.codec_ms);
+        s.add("dmr_pool_ms", pool_ms);
+        s.add("dmr_decide_ms", r.stereo.computer_ms + r.gestalt.computer_ms - pool_ms);
+        for (const auto* j : {&r.stereo, &r.gestalt}) {
+          const auto& d = j->decision;
+          mismatches += d.counts[rh_proc::Decision::kMismatch];
+          losses += d.counts[rh_proc::Decision::kLost];
+          retries += d.counts[rh_proc::Decision::kRetry];
+          fallbacks += d.counts[rh_proc::Decision::kFallback];
+          double slowest = 0, sum = 0;
+          for (const auto& e : d.executions) {
+            slowest = std::max(slowest, e.host_ms);
+            sum += e.host_ms;
+          }
+          const std::string name = j == &r.stereo ? "stereo" : "gestalt";
+          s.add("dmr_" + name + "_ms", j->computer_ms);
+          s.add("dmr_" + name + "_slowest_ms", slowest);
+          s.add("dmr_" + name + "_mean_ms", sum / static_cast<double>(d.executions.size()));
+        }
+      }
+    }
+    // Pieces replayed on the real bytes (master side, this process).
+    {
+      const FrameWork fs = frameWork(JobKind::kStereo, w_dmr.stereo_body, stereo_result);
+      const FrameWork fg = frameWork(JobKind::kGestalt, w_dmr.gestalt_body, gestalt_result);
+      s.add("master_frame_ms", 2 * (fs.master_ms + fg.master_ms));  // two replicas
+      s.add("master_copies_ms", 2 * (fs.copies_ms + fg.copies_ms));
+      s.add("worker_frame_ms", fs.worker_ms + fg.worker_ms);  // per replica
+      s.add("crc_ms", 2 * (fs.crc_ms + fg.crc_ms));
+      s.add("bytes_sent", static_cast<double>(2 * (fs.sent + fg.sent)));
+      s.add("bytes_received", static_cast<double>(2 * (fs.received + fg.received)));
+      const auto t = Clock::now();
+      for (int r = 0; r < 2; ++r) {
+        volatile auto a = voter::digest(stereo_result).low;
+        volatile auto b = voter::digest(gestalt_result).low;
+        (void)a;
+        (void)b;
+      }
+      s.add("digest_ms", msSince(t));
+    }
+    // Echo cases, alternating order.
+    for (int k = 0; k < 2; ++k) {
+      if ((rep + k) % 2 == 0) {
+        for (int i = 0; i < echo_batch; ++i)
+          s.add("empty_us", 1e3 * echo(empty_body, nothing, false));
+      } else {
+        for (int i = 0; i < echo_batch; ++i) s.add("mib_ms", echo(mib_body, mib, false));
+      }
+    }
+  }
+  const int respawns = pool.spawned() - spawned_before;
+  const double load_end = loadAvg1();
+
+  // --- Figures. -------------------------------------------------------------
+  const double in_ms = s.median("in_ms"), dmr_ms = s.median("dmr_ms");
+  std::vector<double> ov;  // per-repetition overhead, for its spread
+  for (std::size_t i = 0; i < s.at("in_ms").size(); ++i)
+    ov.push_back(100.0 * (s.at("dmr_ms")[i] - s.at("in_ms")[i]) / s.at("in_ms")[i]);
+  const double overhead_pct = 100.0 * (dmr_ms - in_ms) / in_ms;
+  // Load-independent view: the CPU on the critical path of a dmr cycle (the
+  // master's own work plus one replica's worker, the other replica running
+  // beside it) against the CPU of the in-process cycle.
+  const double cpu_overhead_pct =
+      100.0 * (s.median("dmr_cpu_ms") + s.median("dmr_worker_cpu_ms") - s.median("in_cpu_ms")) /
+      s.median("in_cpu_ms");
+  const double mib_ms = s.median("mib_ms");
+  const double mib_per_s = 2.0 / (mib_ms * 1e-3);
+  std::vector<double> mibps;
+  for (const double m : s.at("mib_ms")) mibps.push_back(2.0 / (m * 1e-3));
+  const std::size_t mib_sent = coproc::kHeaderSize + 2 + 8 + mib_body.size();
+  const std::size_t mib_received = coproc::kHeaderSize + 2 + 1 + 4 + 8 + mib.size();
+
+  if (json) {
+    auto line = [&](const char* name) {
+      return JsonLine()
+          .add("case", name)
+          .add("reps", reps)
+          .add("load_avg_1m_start", load_start)
+          .add("load_avg_1m_end", load_end);
+    };
+    auto addQ = [&](JsonLine& j, const std::string& key, const std::string& sample) {
+      j.add(key, s.median(sample))
+          .add(key.substr(0, key.rfind('_')) + "_p10" + key.substr(key.rfind('_')),
+               s.q(sample, 0.1))
+          .add(key.substr(0, key.rfind('_')) + "_p90" + key.substr(key.rfind('_')),
+               s.q(sample, 0.9));
+    };
+    JsonLine nav = line("nav_cycle");
+    addQ(nav, "in_process_ms", "in_ms");
+    addQ(nav, "dmr_spatial_ms", "dmr_ms");
+    nav.add("overhead_pct", overhead_pct)
+        .add("overhead_p10_pct", quantile(ov, 0.1))
+        .add("overhead_p90_pct", quantile(ov, 0.9))
+        .add("overhead_ms", dmr_ms - in_ms)
+        .add("cpu_overhead_pct", cpu_overhead_pct)
+        .add("in_process_all_cores_ms", s.median("all_ms"))
+        .add("in_process_cpu_ms", s.median("in_cpu_ms"))
+        .add("dmr_master_cpu_ms", s.median("dmr_cpu_ms"))
+        .add("dmr_worker_cpu_ms", s.median("dmr_worker_cpu_ms"))
+        .add("stereo_in_process_ms", s.median("in_stereo_ms"))
+        .add("stereo_dmr_ms", s.median("dmr_stereo_ms"))
+        .add("stereo_replica_slowest_ms", s.median("dmr_stereo_slowest_ms"))
+        .add("stereo_replica_mean_ms", s.median("dmr_stereo_mean_ms"))
+        .add("gestalt_in_process_ms", s.median("in_gestalt_ms"))
+        .add("gestalt_dmr_ms", s.median("dmr_gestalt_ms"))
+        .add("gestalt_replica_slowest_ms", s.median("dmr_gestalt_slowest_ms"))
+        .add("gestalt_replica_mean_ms", s.median("dmr_gestalt_mean_ms"))
+        .add("dmr_pool_ms", s.median("dmr_pool_ms"))
+        .add("dmr_digest_vote_ms", s.median("dmr_decide_ms"))
+        .add("codec_ms", s.median("in_codec_ms"))
+        .add("master_frame_ms", s.median("master_frame_ms"))
+        .add("master_copies_ms", s.median("master_copies_ms"))
+        .add("worker_frame_ms", s.median("worker_frame_ms"))
+        .add("crc_ms", s.median("crc_ms"))
+        .add("digest_ms", s.median("digest_ms"))
+        .add("bytes_sent", static_cast<std::int64_t>(s.median("bytes_sent")))
+        .add("bytes_received", static_cast<std::int64_t>(s.median("bytes_received")))
+        .add("stereo_job_bytes", static_cast<std::int64_t>(w_dmr.stereo_body.size()))
+        .add("stereo_result_bytes", static_cast<std::int64_t>(stereo_result.size()))
+        .add("gestalt_job_bytes", static_cast<std::int64_t>(w_dmr.gestalt_body.size()))
+        .add("gestalt_result_bytes", static_cast<std::int64_t>(gestalt_result.size()))
+        .add("mismatches", mismatches)
+        .add("losses", losses)
+        .add("retries", retries)
+        .add("fallbacks", fallbacks)
+        .add("respawns", respawns);
+    std::cout << nav << "\n";
+    JsonLine e = line("empty_job");
+    addQ(e, "round_trip_us", "empty_us");
+    e.add("samples", static_cast<std::int64_t>(s.at("empty_us").size()));
+    std::cout << e << "\n";
+    JsonLine m = line("payload_1mib");
+    m.add("mib_per_s", mib_per_s)
+        .add("mib_per_s_p10", quantile(mibps, 0.1))
+        .add("mib_per_s_p90", quantile(mibps, 0.9))
+        .add("mib_per_round_trip", 2)
+        .add("round_trip_ms", mib_ms)
+        .add("payload_bytes", static_cast<std::int64_t>(mib.size()))
+        .add("bytes_sent", static_cast<std::int64_t>(mib_sent))
+        .add("bytes_received", static_cast<std::int64_t>(mib_received))
+        .add("samples", static_cast<std::int64_t>(s.at("mib_ms").size()));
+    std::cout << m << "\n";
+    return 0;
+  }
+
+  std::printf(
+      "dispatch_overhead: median of %d interleaved reps [p10 - p90]; 2 workers %s\n"
+      "load average (1 min): %.2f at start, %.2f at end; %d cores; OpenCV threads: in-process "
+      "1 (reference) / %d (all cores), workers default\n\n",
+      reps, coproc_path.c_str(), load_start, load_end,
+      static_cast<int>(sysconf(_SC_NPROCESSORS_ONLN)), default_threads);
+  auto row = [&](const char* cs, const char* fig, const std::string& key, const char* unit) {
+    std::printf("%-13s %-44s %10.3f %-4s [%.3f - %.3f]\n", cs, fig, s.median(key), unit,
+                s.q(key, 0.1), s.q(key, 0.9));
+  };
+  auto val = [&](const char* cs, const char* fig, double v, const char* unit) {
+    std::printf("%-13s %-44s %10.3f %-4s\n", cs, fig, v, unit);
+  };
+  std::printf("%-13s %-44s %10s\n", "case", "figure", "median");
+  row("nav_cycle", "in-process (master, 1 thread)", "in_ms", "ms");
+  row("", "dmr-spatial (2 workers)", "dmr_ms", "ms");
+  std::printf("%-13s %-44s %10.2f %-4s [%.2f - %.2f]  (target <= 5 %%)\n", "", "host overhead",
+              overhead_pct, "%", quantile(ov, 0.1), quantile(ov, 0.9));
+  val("", "  overhead", dmr_ms - in_ms, "ms");
+  row("", "in-process, all cores (reference)", "all_ms", "ms");
+  row("", "stereo job: in-process computer.run", "in_stereo_ms", "ms");
+  row("", "stereo job: dmr computer.run", "dmr_stereo_ms", "ms");
+  row("", "  slowest replica round trip", "dmr_stereo_slowest_ms", "ms");
+  row("", "  mean replica round trip", "dmr_stereo_mean_ms", "ms");
+  row("", "gestalt job: in-process computer.run", "in_gestalt_ms", "ms");
+  row("", "gestalt job: dmr computer.run", "dmr_gestalt_ms", "ms");
+  row("", "  slowest replica round trip", "dmr_gestalt_slowest_ms", "ms");
+  row("", "  mean replica round trip", "dmr_gestalt_mean_ms", "ms");
+  row("", "dmr: inside WorkerPool (2 jobs)", "dmr_pool_ms", "ms");
+  row("", "dmr: digests + vote + accept (2 jobs)", "dmr_decide_ms", "ms");
+  row("", "codec: job encode + result decode", "in_codec_ms", "ms");
+  row("", "frame work on master (4 replica jobs)", "master_frame_ms", "ms");
+  row("", "body copies in pool/policy (4 replica jobs)", "master_copies_ms", "ms");
+  row("", "frame work per worker (2 jobs)", "worker_frame_ms", "ms");
+  row("", "  of which CRC-32C, all frames, both sides", "crc_ms", "ms");
+  row("", "XXH3 digests (4 results)", "digest_ms", "ms");
+  row("", "CPU: in-process cycle", "in_cpu_ms", "ms");
+  row("", "CPU: master in dmr cycle", "dmr_cpu_ms", "ms");
+  row("", "CPU: per worker in dmr cycle", "dmr_worker_cpu_ms", "ms");
+  val("", "CPU overhead (master + one worker vs in-proc)", cpu_overhead_pct, "%");
+  std::printf("%-13s %-44s %10.0f B\n", "", "bytes sent per cycle (2 replicas)",
+              s.median("bytes_sent"));
+  std::printf("%-13s %-44s %10.0f B\n", "", "bytes received per cycle (2 replicas)",
+              s.median("bytes_received"));
+  std::printf("%-13s %-44s %zu / %zu B\n", "", "  stereo job / result body (one replica)",
+              w_dmr.stereo_body.size(), stereo_result.size());
+  std::printf("%-13s %-44s %zu / %zu B\n", "", "  gestalt job / result body (one replica)",
+              w_dmr.gestalt_body.size(), gestalt_result.size());
+  std::printf("%-13s %-44s %d mismatch, %d lost, %d retry, %d fallback, %d respawn\n", "",
+              "decisions", mismatches, losses, retries, fallbacks, respawns);
+  row("empty_job", "round trip (one worker)", "empty_us", "us");
+  std::printf("%-13s %-44s %10.1f %-4s [%.1f - %.1f]\n", "payload_1mib",
+              "echo throughput (payload both ways)", mib_per_s, "MiB/s", quantile(mibps, 0.1),
+              quantile(mibps, 0.9));
+  row("", "round trip", "mib_ms", "ms");
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  bool json = false;
+  int reps = 15;
+  int echo_batch = 20;
+  std::string coproc_path;
+  auto intArg = [&](int& i, const char* name, int lo, int hi) {
+    if (i + 1 >= argc) usageError(std::string(name) + " needs a value");
+    const std::string v = argv[++i];
+    char* end = nullptr;
+    const long n = std::strtol(v.c_str(), &end, 10);
+    if (v.empty() || *end != '\0' || n < lo || n > hi)
+      usageError(std::string(name) + " '" + v + "': expected an integer in " + std::to_string(lo) +
+                 ".." + std::to_string(hi));
+    return static_cast<int>(n);
+  };
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--json") {
+      json = true;
+    } else if (a == "--reps") {
+      reps = intArg(i, "--reps", 15, 100000);
+    } else if (a == "--echo-batch") {
+      echo_batch = intArg(i, "--echo-batch", 1, 10000);
+    } else if (a == "--coproc") {
+      if (i + 1 >= argc) usageError("--coproc needs a value");
+      coproc_path = argv[++i];
+    } else if (a == "-h" || a == "--help") {
+      std::cout << kUsage;
+      return 0;
+    } else {
+      usageError("unknown argument '" + a + "'");
+    }
+  }
+  if (coproc_path.empty()) coproc_path = rh_proc::defaultCoprocPath();
+  if (::access(coproc_path.c_str(), X_OK) != 0)
+    usageError("worker executable '" + coproc_path +
+               "' is missing or not executable; build ftsim-coproc or pass --coproc PATH");
+  try {
+    return run({json, reps, echo_batch, coproc_path});
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "dispatch_overhead: %s\n", e.what());
+    return 1;
+  }
+}
