@@ -15,6 +15,9 @@
 //
 // Counters: the scene's point count, the grid's cell count, every GESTALT
 // work count of one update, and the host milliseconds per stage.
+//
+// BM_TraverseCycle: one whole cycle of `ftsim traverse` (render + stereo +
+// GESTALT + drive) on the default scenario, in ms, with the stages' host ms.
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
@@ -29,6 +32,7 @@
 
 #include "ftsim/base/json.h"
 #include "ftsim/nav/gestalt.h"
+#include "ftsim/rh_proc/traverse.h"
 
 namespace {
 
@@ -167,6 +171,43 @@ void BM_GestaltCycle(benchmark::State& state, double cell) {
 BENCHMARK_CAPTURE(BM_GestaltCycle, 50cm, 0.5)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_GestaltCycle, 20cm, 0.2)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_GestaltCycle, 10cm, 0.1)->Unit(benchmark::kMillisecond);
+
+// One whole cycle of the closed-loop traverse on the default scenario, in
+// one process (render the forward pair at the true pose, stereo, GESTALT,
+// drive), as `ftsim traverse` runs it: the first cycle of a fresh Traverse
+// (building the yard is outside the timed region). Counters: host ms per
+// stage from the cycle's own record.
+void BM_TraverseCycle(benchmark::State& state) {
+  ftsim::rh_proc::TraverseParams tp;
+  tp.max_cycles = 1;
+  tp.picture_every = 0;
+  const ftsim::world::ScenarioParams scenario;
+  const ftsim::world::WorldParams world;
+  const GestaltParams gestalt;
+  ftsim::rh_proc::InProcessComputer computer;
+  double render = 0, stereo = 0, nav = 0, drive = 0, points = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    ftsim::rh_proc::Traverse t(scenario, world, gestalt, tp, computer);
+    state.ResumeTiming();
+    t.run();
+    state.PauseTiming();
+    const auto& r = t.records().at(0);
+    render += r.host_render_ms;
+    stereo += r.host_stereo_ms;
+    nav += r.host_gestalt_ms;
+    drive += r.host_drive_ms;
+    points += static_cast<double>(r.gestalt_points);
+    state.ResumeTiming();
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["host_ms_render"] = render / n;
+  state.counters["host_ms_stereo"] = stereo / n;
+  state.counters["host_ms_gestalt"] = nav / n;
+  state.counters["host_ms_drive"] = drive / n;
+  state.counters["gestalt_points"] = points / n;
+}
+BENCHMARK(BM_TraverseCycle)->Unit(benchmark::kMillisecond)->Iterations(10);
 
 // Prints each run as one JSON object (JSON Lines, the project's --json).
 class JsonLinesReporter : public benchmark::BenchmarkReporter {

@@ -54,7 +54,7 @@ gestalt:                  # GESTALT navigation: the seed's Table 1
   min-cell-coverage: 0.5  # min covered fraction of the patch in each of x and y
   roughness-fraction: 1.0  # the roughness fraction of the roughness hazard
   step-from-plane: true   # step = min(raw elevation range, range above the patch plane)
-  patch-extent: width     # configuration-space patch: width (the seed) or footprint
+  patch-extent: footprint # configuration-space patch: width (the seed's half-width growth) or footprint (any heading)
   # Hazard (goodness, certainty) pairs, each 0..255
   unknown: [11, 0]        # unknown cell
   unknown-rovers: [0, 0]  # cell whose rover-sized patch leaves the grid

@@ -71,6 +71,34 @@ Bytes encodeFrame(const Frame& frame) {
   return out;
 }
 
+std::array<std::uint8_t, kHeaderSize> encodeHeader(MessageType type, std::uint64_t job_id,
+                                                   std::uint32_t payload_len, std::uint32_t crc) {
+  std::array<std::uint8_t, kHeaderSize> h{};
+  auto put = [&h](std::size_t at, auto v) { std::memcpy(h.data() + at, &v, sizeof(v)); };
+  put(0, kFrameMagic);
+  put(4, kProtocolVersion);
+  put(6, static_cast<std::uint16_t>(type));
+  put(8, job_id);
+  put(16, payload_len);
+  put(20, crc);
+  return h;
+}
+
+Bytes encodeFrame(MessageType type, std::uint64_t job_id, const MessageParts& parts) {
+  Encoder e;
+  e.put<std::uint32_t>(kFrameMagic);
+  e.put<std::uint16_t>(kProtocolVersion);
+  e.put<std::uint16_t>(static_cast<std::uint16_t>(type));
+  e.put<std::uint64_t>(job_id);
+  e.put<std::uint32_t>(static_cast<std::uint32_t>(parts.size()));
+  e.put<std::uint32_t>(parts.crc);
+  Bytes out = e.take();
+  out.reserve(kHeaderSize + parts.size());
+  out.insert(out.end(), parts.head.begin(), parts.head.end());
+  out.insert(out.end(), parts.body->begin(), parts.body->end());
+  return out;
+}
+
 HeaderResult parseHeader(std::span<const std::uint8_t> bytes, std::uint32_t max_payload) {
   HeaderResult r;
   Decoder d(bytes.first(kHeaderSize));
@@ -160,6 +188,26 @@ Bytes encode(const ResultMessage& m) {
   e.putBytes(m.body);
   return e.take();
 }
+MessageParts jobParts(std::uint16_t kind, std::shared_ptr<const Bytes> body) {
+  Encoder e;
+  e.put<std::uint16_t>(kind);
+  e.put<std::uint64_t>(body->size());
+  MessageParts p{e.take(), std::move(body), 0};
+  p.crc = crc32c(*p.body, crc32c(p.head));
+  return p;
+}
+
+MessageParts resultParts(ResultMessage&& m) {
+  Encoder e;
+  e.put<std::uint16_t>(m.kind);
+  e.put<std::uint8_t>(static_cast<std::uint8_t>(m.status));
+  e.putString(m.error);
+  e.put<std::uint64_t>(m.body.size());
+  MessageParts p{e.take(), std::make_shared<const Bytes>(std::move(m.body)), 0};
+  p.crc = crc32c(*p.body, crc32c(p.head));
+  return p;
+}
+
 Bytes encode(const Reject& m) {
   Encoder e;
   e.putString(m.reason);
@@ -195,15 +243,26 @@ Heartbeat decodeHeartbeat(std::span<const std::uint8_t> p) {
   d.expectEnd();
   return m;
 }
-JobMessage decodeJob(std::span<const std::uint8_t> p) {
+JobView decodeJobView(std::span<const std::uint8_t> p) {
   Decoder d(p);
-  JobMessage m;
+  JobView m;
   m.kind = d.get<std::uint16_t>();
-  m.body = d.getBytes();
+  m.body = d.getByteSpan();
   d.expectEnd();
   return m;
 }
-ResultMessage decodeResult(std::span<const std::uint8_t> p) {
+JobMessage decodeJob(std::span<const std::uint8_t> p) {
+  const JobView v = decodeJobView(p);
+  JobMessage m;
+  m.kind = v.kind;
+  m.body.assign(v.body.begin(), v.body.end());
+  return m;
+}
+
+namespace {
+// A ResultMessage's fields, with its body left as a view into `p`.
+ResultMessage decodeResultHead(std::span<const std::uint8_t> p,
+                               std::span<const std::uint8_t>& body) {
   Decoder d(p);
   ResultMessage m;
   m.kind = d.get<std::uint16_t>();
@@ -211,8 +270,25 @@ ResultMessage decodeResult(std::span<const std::uint8_t> p) {
   if (s > static_cast<std::uint8_t>(JobStatus::kFailed)) throw DecodeError("unknown job status");
   m.status = static_cast<JobStatus>(s);
   m.error = d.getString(1 << 16);
-  m.body = d.getBytes();
+  body = d.getByteSpan();
   d.expectEnd();
+  return m;
+}
+}  // namespace
+
+ResultMessage decodeResult(std::span<const std::uint8_t> p) {
+  std::span<const std::uint8_t> body;
+  ResultMessage m = decodeResultHead(p, body);
+  m.body.assign(body.begin(), body.end());
+  return m;
+}
+ResultMessage decodeResult(Bytes&& p) {
+  std::span<const std::uint8_t> body;
+  ResultMessage m = decodeResultHead(p, body);
+  // The body is the payload's tail: shift it to the front and drop the rest.
+  const auto at = static_cast<long>(body.data() - p.data());
+  p.erase(p.begin(), p.begin() + at);
+  m.body = std::move(p);
   return m;
 }
 Reject decodeReject(std::span<const std::uint8_t> p) {

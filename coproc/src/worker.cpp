@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <memory>
+#include <opencv2/core/utility.hpp>
 #include <thread>
 
 #include "ftsim/coproc/channel.h"
@@ -86,7 +87,8 @@ class Session : public std::enable_shared_from_this<Session> {
     }
   }
 
-  void handle(const Frame& f) {
+  // May take f.payload (a job keeps its frame's bytes while it runs).
+  void handle(Frame& f) {
     if (!authenticated_) {
       if (f.type != MessageType::kAuth) return refuse("first message was not auth");
       if (!sameToken(decodeAuth(f.payload).token, opt_.token)) return refuse("wrong token");
@@ -103,8 +105,10 @@ class Session : public std::enable_shared_from_this<Session> {
         channel_->send(MessageType::kHeartbeatAck, f.job_id,
                        encode(Heartbeat{decodeHeartbeat(f.payload).key}));
         return;
-      case MessageType::kJob:
-        return startJob(f.job_id, decodeJob(f.payload));
+      case MessageType::kJob: {
+        const JobView v = decodeJobView(f.payload);  // checks the message; body is a view
+        return startJob(f.job_id, v.kind, v.body, std::move(f.payload));
+      }
       case MessageType::kShutdown:
         spdlog::debug("shutdown requested");
         shutdown_requested_ = true;
@@ -118,22 +122,31 @@ class Session : public std::enable_shared_from_this<Session> {
     }
   }
 
-  void startJob(std::uint64_t job_id, JobMessage job) {
+  // `body` points into `payload`, which the job owns until it has run (no
+  // copy of the job body). The result goes back as parts: its body is moved,
+  // not copied, into the frame being written.
+  void startJob(std::uint64_t job_id, std::uint16_t kind, std::span<const std::uint8_t> body,
+                Bytes payload) {
     if (busy_) {
       channel_->send(
           MessageType::kResult, job_id,
-          encode(ResultMessage{job.kind, JobStatus::kRejected, "busy: one job at a time", {}}));
+          encode(ResultMessage{kind, JobStatus::kRejected, "busy: one job at a time", {}}));
       return;
     }
     busy_ = true;
     auto self = shared_from_this();
-    asio::post(jobs_, [self, job_id, job = std::move(job)]() mutable {
+    asio::post(jobs_, [self, job_id, kind, body, payload = std::move(payload)]() mutable {
       ++g_jobs_running;
-      ResultMessage r = executeJob(job.kind, job.body);
+      ResultMessage r = executeJob(kind, body);
+      // The job's bytes are released here, on the job thread, as in-process.
+      Bytes().swap(payload);
+      // Encoded (head, CRC) on the job thread, which is otherwise idle now.
+      auto parts = std::make_shared<const MessageParts>(resultParts(std::move(r)));
       --g_jobs_running;
-      asio::post(self->io_, [self, job_id, r = std::move(r)]() mutable {
+      asio::post(self->io_, [self, job_id, parts = std::move(parts)] {
         self->busy_ = false;
-        if (self->channel_->isOpen()) self->channel_->send(MessageType::kResult, job_id, encode(r));
+        if (self->channel_->isOpen())
+          self->channel_->sendParts(MessageType::kResult, job_id, *parts);
       });
     });
   }
@@ -220,6 +233,8 @@ class TcpServer {
 }  // namespace
 
 int runWorker(const WorkerOptions& opt) {
+  // 0: OpenCV's default (a thread per core); N: N threads (1 runs loops inline).
+  cv::setNumThreads(opt.threads == 0 ? -1 : opt.threads);
   asio::io_context io;
   asio::io_context jobs;
   auto job_guard = asio::make_work_guard(jobs);

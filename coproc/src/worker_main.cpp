@@ -59,6 +59,8 @@ int main(int argc, char** argv) {
       "limit the process CPU time [s] (default: no limit)")(
       "max-payload", po::value<std::uint32_t>()->default_value(ftsim::coproc::kDefaultMaxPayload),
       "largest frame payload accepted [bytes]")(
+      "threads", po::value<int>()->default_value(1)->value_name("N"),
+      "OpenCV threads per job, 0 = one per core (a co-processor is one processor)")(
       "once", po::bool_switch(), "with --listen: exit after the first master leaves")(
       "log-level", po::value<std::string>()->default_value("info"),
       "trace, debug, info, warn, error or off (stderr)")("help,h", po::bool_switch(),
@@ -126,6 +128,8 @@ int main(int argc, char** argv) {
       opt.token.pop_back();
     if (opt.token.empty()) usage("--token-file: the token is empty");
   }
+  opt.threads = vm["threads"].as<int>();
+  if (opt.threads < 0 || opt.threads > 1024) usage("--threads: expected 0..1024");
   if (vm.count("max-address-space"))
     setLimit(RLIMIT_AS, vm["max-address-space"].as<std::uint64_t>() << 20, "address-space");
   if (vm.count("max-cpu")) setLimit(RLIMIT_CPU, vm["max-cpu"].as<std::uint64_t>(), "CPU-time");

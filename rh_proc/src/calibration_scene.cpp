@@ -11,7 +11,8 @@ vision::StereoParams calibrationStereo() {
   return p;
 }
 
-std::vector<ReferenceWork> referenceWork(const world::WorldParams& world, const nav::GestaltParams& gestalt) {
+std::vector<ReferenceWork> referenceWork(const world::WorldParams& world,
+                                         const nav::GestaltParams& gestalt) {
   const world::ScenarioParams scenario;
   const world::Scene scene = world::makeScene(scenario);
   const world::StereoRenderer renderer(scene, world.rover, world.render, scenario.sun);
@@ -30,6 +31,10 @@ std::vector<ReferenceWork> referenceWork(const world::WorldParams& world, const 
     g.xN = 9;  // Table 3: "a 9 meter x 9 meter Grid"
     g.yN = 9;
     g.xstep = g.ystep = cm / 100.0;
+    // The seed's GESTALT, as timed in Table 3: the configuration-space patch
+    // spans the rover width. (The traverse default, the footprint patch,
+    // does more work per cell; the fitted per-unit costs charge it.)
+    g.patch_extent = nav::PatchExtent::kWidth;
     const nav::GestaltOutput step =
         nav::gestaltStep(g, nav::initMap(g, pose), stereo.points, pose, scenario.goalPoint());
     WorkVector w = workOf(stereo.work);

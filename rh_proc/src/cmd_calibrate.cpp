@@ -91,8 +91,13 @@ int runCalibrate(const CommandContext& ctx) {
                 << r.processor << "\n  grid  stage             paper [s]    model [s]    error\n";
         last = r.processor;
       }
-      std::snprintf(buf, sizeof buf, "  %2d cm %-16s %10.4g  %11.4g  %+7.1f %%\n", r.grid_cm,
-                    r.stage.c_str(), r.paper_s, r.model_s, r.err_pct);
+      // A stage the paper did not time (0 s) has no relative error.
+      if (std::isfinite(r.err_pct))
+        std::snprintf(buf, sizeof buf, "  %2d cm %-16s %10.4g  %11.4g  %+7.1f %%\n", r.grid_cm,
+                      r.stage.c_str(), r.paper_s, r.model_s, r.err_pct);
+      else
+        std::snprintf(buf, sizeof buf, "  %2d cm %-16s %10.4g  %11.4g  (untimed)\n", r.grid_cm,
+                      r.stage.c_str(), r.paper_s, r.model_s);
       ctx.out << buf;
     }
     ctx.out << "\nfitted coefficients [s per call, s per unit, s per unit2] (* = borrowed from "

@@ -68,8 +68,8 @@ int runSingle(const CommandContext& ctx, world::ScenarioParams scenario) {
 
 struct SweepCell {
   int traverses = 0, reached = 0, hazard = 0;
-  double path_ratio_sum = 0;
-  int path_ratio_n = 0;
+  double path_ratio_sum = 0, miss_sum = 0;
+  int path_ratio_n = 0, arrived_off = 0;
   long cycles = 0;
 };
 
@@ -123,15 +123,22 @@ int runSweep(const CommandContext& ctx, const world::ScenarioParams& base) {
       c.path_ratio_sum += r.path_length / r.straight_distance;
       ++c.path_ratio_n;
     }
+    if (r.end == TraverseEnd::kArrivedOffGoal) {
+      ++c.arrived_off;
+      c.miss_sum += r.final_distance;
+    }
   }
   if (!ctx.json)
     ctx.out << "scenario " << base.name << ", seeds " << first_seed << ".."
             << first_seed + seeds - 1 << "\n"
-            << "     k  traverses  reached %  hazard %  path/straight  cycles\n";
+            << "     k  traverses  reached %  hazard %  path/straight  cycles  arrived off goal %  "
+               "miss m\n";
   for (std::size_t i = 0; i < ks.size(); ++i) {
     const SweepCell& c = cells[i];
     const double reached = 100.0 * c.reached / c.traverses, hazard = 100.0 * c.hazard / c.traverses;
     const double ratio = c.path_ratio_n ? c.path_ratio_sum / c.path_ratio_n : std::nan("");
+    const double off = 100.0 * c.arrived_off / c.traverses;
+    const double miss = c.arrived_off ? c.miss_sum / c.arrived_off : std::nan("");
     const double cycles = static_cast<double>(c.cycles) / c.traverses;
     if (ctx.json) {
       ctx.out << JsonLine()
@@ -141,17 +148,20 @@ int runSweep(const CommandContext& ctx, const world::ScenarioParams& base) {
                      .add("hazard_pct", hazard)
                      .add("path_ratio", ratio)
                      .add("cycles", cycles)
+                     .add("arrived_off_goal_pct", off)
+                     .add("arrived_off_goal_miss_m", miss)
               << "\n";
     } else {
       char buf[160];
-      std::snprintf(buf, sizeof buf, "%6.2f  %9d  %9.1f  %8.1f  %13.3f  %6.1f\n", ks[i],
-                    c.traverses, reached, hazard, ratio, cycles);
+      std::snprintf(buf, sizeof buf, "%6.2f  %9d  %9.1f  %8.1f  %13.3f  %6.1f  %18.1f  %6.2f\n",
+                    ks[i], c.traverses, reached, hazard, ratio, cycles, off, miss);
       ctx.out << buf;
     }
   }
   if (!ctx.json)
-    ctx.out << "path/straight is over traverses that reached the goal; hazard = entered (ground "
-               "truth)\n";
+    ctx.out << "reached = true position within goal-tolerance; path/straight is over those; "
+               "hazard = entered (ground truth); arrived off goal = stopped where the odometry "
+               "estimate said the goal was, miss = its true distance to the goal\n";
   return kExitOk;
 }
 

@@ -77,9 +77,12 @@ std::string_view toString(Decision d) {
 std::vector<Execution> PoolRunner::runOnCoprocessors(coproc::JobKind kind,
                                                      const coproc::Bytes& body,
                                                      const std::vector<int>& slots) {
+  // One copy of the body, shared by every replica's request (the pool sends
+  // it to each worker without copying it again).
+  const JobBody shared(body);
   std::vector<JobRequest> reqs;
-  for (const int s : slots) reqs.push_back({s, kind, body, expected(kind)});
-  const std::vector<JobOutcome> out = pool_.run(std::move(reqs));
+  for (const int s : slots) reqs.push_back({s, kind, shared, expected(kind)});
+  std::vector<JobOutcome> out = pool_.run(std::move(reqs));
   std::vector<Execution> ex;
   for (std::size_t i = 0; i < out.size(); ++i) {
     Execution e;
@@ -87,11 +90,11 @@ std::vector<Execution> PoolRunner::runOnCoprocessors(coproc::JobKind kind,
     e.processor = pool_.processor(slots[i]);
     e.bytes_in = body.size();
     e.attempts = out[i].attempts;
-    e.losses = out[i].losses;
+    e.losses = std::move(out[i].losses);
     e.host_ms = out[i].host_ms;
     e.completed = out[i].completed && out[i].result.status == coproc::JobStatus::kOk;
     if (e.completed) {
-      e.result = out[i].result.body;
+      e.result = std::move(out[i].result.body);
       e.bytes_out = e.result.size();
       auto& avg = expected_ms_[static_cast<std::size_t>(kind) % expected_ms_.size()];
       avg = std::max(avg, e.host_ms);  // deadlines follow the slowest seen

@@ -154,6 +154,8 @@ std::string_view toString(TraverseEnd e) {
       return "no-result";
     case TraverseEnd::kNoSafeArc:
       return "no-safe-arc";
+    case TraverseEnd::kArrivedOffGoal:
+      return "arrived-off-goal";
   }
   return "?";
 }
@@ -255,13 +257,12 @@ struct Traverse::State {
 
   // The master's range-point filter in front of GESTALT: the self mask and
   // the range limit of the pair (see TraverseParams). Appends to `out`.
-  void filterPoints(const coproc::StereoJobResult& r, const world::StereoRig& rig,
-                    CycleRecord& rec, std::vector<Eigen::Vector3f>& out) const {
+  void filterPoints(const coproc::StereoJobResult& r, const world::StereoRig& rig, CycleRecord& rec,
+                    std::vector<Eigen::Vector3f>& out) const {
     const double mx = 0.5 * world.rover.length + params.self_mask_margin;
     const double my = 0.5 * world.rover.width + params.self_mask_margin;
     const bool mask = params.self_mask_margin >= 0;
-    const Eigen::Vector3f pair(static_cast<float>(rig.mount().x),
-                               static_cast<float>(rig.mount().y),
+    const Eigen::Vector3f pair(static_cast<float>(rig.mount().x), static_cast<float>(rig.mount().y),
                                static_cast<float>(rig.mount().z));
     const double r2 = params.max_point_range * params.max_point_range;
     rec.stereo_points += r.points.size();
@@ -326,6 +327,14 @@ TraverseSummary Traverse::run(
   const vision::Pose start = s.rover.truePose();
   sum.straight_distance = std::hypot(s.scenario.goal[0] - start.x, s.scenario.goal[1] - start.y);
   sum.final_distance = s.rover.distanceToGoal();
+  // The goal is reached when the true position is within goal-tolerance.
+  // The rover itself only knows its odometry estimate: where that says it
+  // has arrived but the truth is farther, it stops there (arrived-off-goal)
+  // instead of circling a goal it believes it is on.
+  auto estimatedDistance = [&](const vision::Pose& est) {
+    return std::hypot(s.scenario.goal[0] - est.x, s.scenario.goal[1] - est.y);
+  };
+  sum.final_estimated_distance = estimatedDistance(s.rover.odometryPose());
   if (sum.final_distance <= s.scenario.goal_tolerance) {
     sum.end = TraverseEnd::kReachedGoal;
     return sum;
@@ -410,6 +419,7 @@ TraverseSummary Traverse::run(
     sum.cycles = c + 1;
     sum.path_length = out.path_length;
     sum.final_distance = out.distance_to_goal;
+    sum.final_estimated_distance = estimatedDistance(out.odometry_pose);
     sum.hazards |= out.hazards;
     s.records.push_back(rec);
     if (on_cycle) {
@@ -421,8 +431,12 @@ TraverseSummary Traverse::run(
         on_cycle(s.records.back(), nullptr);
       }
     }
-    if (out.distance_to_goal <= s.scenario.goal_tolerance) {
+    if (sum.final_distance <= s.scenario.goal_tolerance) {
       sum.end = TraverseEnd::kReachedGoal;
+      break;
+    }
+    if (sum.final_estimated_distance <= s.scenario.goal_tolerance) {
+      sum.end = TraverseEnd::kArrivedOffGoal;
       break;
     }
     if (out.hazards && s.params.stop_at_hazard) {

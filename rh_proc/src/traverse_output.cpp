@@ -168,8 +168,9 @@ cv::Mat goodnessMap(const CycleView& v, const nav::GestaltParams& gp) {
       if (std::hypot(dx, dy) > reach) continue;
       const cv::Point centre = toPx(est.x + c * dx - sn * dy, est.y + sn * dx + c * dy);
       const bool hazard = r.height > gp.obst_height;
-      const cv::Size axes(std::max(1, static_cast<int>(std::lround(r.semi_major / m.xstep * cell))),
-                          std::max(1, static_cast<int>(std::lround(r.semi_minor / m.ystep * cell))));
+      const cv::Size axes(
+          std::max(1, static_cast<int>(std::lround(r.semi_major / m.xstep * cell))),
+          std::max(1, static_cast<int>(std::lround(r.semi_minor / m.ystep * cell))));
       cv::ellipse(img, centre, axes, -(r.orientation + dyaw) * kDeg, 0, 360,
                   hazard ? cv::Scalar(255, 120, 40) : cv::Scalar(40, 40, 40), hazard ? 2 : 1,
                   cv::LINE_AA);
@@ -270,11 +271,11 @@ std::string formatCycleLine(const CycleRecord& r) {
 std::string formatSummary(const world::ScenarioParams& s, const TraverseSummary& sum) {
   return fmt(
       "traverse %s (seed %llu): %s after %d cycles; path %.2f m for %.2f m straight (ratio %.2f); "
-      "%.2f m from the goal; hazards: %s\n",
+      "%.2f m from the goal (%.2f m by the rover's estimate); hazards: %s\n",
       s.name.c_str(), static_cast<unsigned long long>(sum.seed),
       std::string(toString(sum.end)).c_str(), sum.cycles, sum.path_length, sum.straight_distance,
       sum.straight_distance > 0 ? sum.path_length / sum.straight_distance : 0.0, sum.final_distance,
-      world::hazardText(sum.hazards).c_str());
+      sum.final_estimated_distance, world::hazardText(sum.hazards).c_str());
 }
 
 std::string summaryJson(const world::ScenarioParams& s, const TraverseSummary& sum) {
@@ -287,6 +288,7 @@ std::string summaryJson(const world::ScenarioParams& s, const TraverseSummary& s
       .add("path_length_m", sum.path_length)
       .add("straight_distance_m", sum.straight_distance)
       .add("final_distance_m", sum.final_distance)
+      .add("final_estimated_distance_m", sum.final_estimated_distance)
       .add("hazards", world::hazardText(sum.hazards))
       .str();
 }

@@ -36,6 +36,7 @@ ParamCheck SupervisionParams::validate() const {
       checkRange("max-payload", max_payload_mib, 1, 1024),
       checkRange("worker-address-space", worker_address_space_mib, 0, 1 << 20),
       checkRange("worker-cpu", worker_cpu_seconds, 0, 1 << 24),
+      checkRange("worker-threads", worker_threads, 0, 1024),
   });
 }
 
@@ -105,6 +106,7 @@ class WorkerPool::Impl {
 
   std::vector<JobOutcome> run(std::vector<JobRequest> jobs) {
     jobs_ = std::move(jobs);
+    payloads_.assign(jobs_.size(), nullptr);
     outcomes_.assign(jobs_.size(), JobOutcome{});
     remaining_ = jobs_.size();
     for (std::size_t i = 0; i < jobs_.size(); ++i) {
@@ -122,6 +124,7 @@ class WorkerPool::Impl {
     while (remaining_ > 0) io_.run_one();
     running_ = false;
     for (auto& s : slots_) s->heartbeat.cancel();
+    payloads_.clear();
     return std::move(outcomes_);
   }
 
@@ -199,7 +202,9 @@ class WorkerPool::Impl {
         "--log-level",
         "warn",
         "--max-payload",
-        std::to_string(static_cast<std::uint64_t>(params_.max_payload_mib) << 20)};
+        std::to_string(static_cast<std::uint64_t>(params_.max_payload_mib) << 20),
+        "--threads",
+        std::to_string(params_.worker_threads)};
     if (params_.worker_address_space_mib > 0) {
       args.push_back("--max-address-space");
       args.push_back(std::to_string(params_.worker_address_space_mib));
@@ -290,7 +295,7 @@ class WorkerPool::Impl {
             s.heartbeats_unanswered = 0;
           return;
         case coproc::MessageType::kResult:
-          return onResult(slot, f.job_id, coproc::decodeResult(f.payload));
+          return onResult(slot, f.job_id, coproc::decodeResult(std::move(f.payload)));
         case coproc::MessageType::kReject:
           spdlog::warn("worker {} rejected our frames: {}", slot,
                        coproc::decodeReject(f.payload).reason);
@@ -339,9 +344,7 @@ class WorkerPool::Impl {
     s.dispatched_at = Clock::now();
     ++outcomes_[j].attempts;
     const JobRequest& req = jobs_[j];
-    s.channel->send(
-        coproc::MessageType::kJob, s.dispatch_id,
-        coproc::encode(coproc::JobMessage{static_cast<std::uint16_t>(req.kind), req.body}));
+    s.channel->sendParts(coproc::MessageType::kJob, s.dispatch_id, payloadOf(j));
     const auto budget =
         std::max<long>(params_.min_deadline_ms,
                        static_cast<long>(req.expected_host.count() * params_.deadline_margin));
@@ -353,6 +356,23 @@ class WorkerPool::Impl {
           declareLost(slot, LossCause::kDeadline,
                       "job overran its " + std::to_string(budget) + " ms deadline");
         });
+  }
+
+  // The encoded job message of job `j` (head, shared body, CRC), built once
+  // and shared with every other job of this run that has the same body and
+  // kind — the replicas of one job — and with re-dispatches after a loss.
+  const coproc::MessageParts& payloadOf(std::size_t j) {
+    if (!payloads_[j]) {
+      const JobRequest& req = jobs_[j];
+      for (std::size_t i = 0; i < jobs_.size() && !payloads_[j]; ++i)
+        if (i != j && payloads_[i] && jobs_[i].kind == req.kind &&
+            jobs_[i].body.shared() == req.body.shared())
+          payloads_[j] = payloads_[i];
+      if (!payloads_[j])
+        payloads_[j] = std::make_shared<const coproc::MessageParts>(
+            coproc::jobParts(static_cast<std::uint16_t>(req.kind), req.body.shared()));
+    }
+    return *payloads_[j];
   }
 
   void startHeartbeats(int slot) {
@@ -500,6 +520,7 @@ class WorkerPool::Impl {
   std::vector<std::unique_ptr<Slot>> slots_;
   std::vector<pid_t> zombies_;
   std::vector<JobRequest> jobs_;
+  std::vector<std::shared_ptr<const coproc::MessageParts>> payloads_;  // by job, built lazily
   std::vector<JobOutcome> outcomes_;
   std::size_t remaining_ = 0;
   bool running_ = false;

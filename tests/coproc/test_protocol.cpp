@@ -4,6 +4,7 @@
 #include <random>
 
 #include "ftsim/base/params.h"
+#include "ftsim/coproc/channel.h"
 #include "ftsim/coproc/codec.h"
 #include "ftsim/coproc/crc32c.h"
 #include "ftsim/coproc/frame.h"
@@ -190,6 +191,122 @@ TEST(Frame, EveryRejectionPath) {
   const StreamResult s = takeFrames(j);
   ASSERT_EQ(s.frames.size(), 1u);
   EXPECT_THROW(decodeResult(s.frames[0].payload), DecodeError);
+}
+
+// The parts encodings are the contiguous ones, byte for byte: same payload,
+// same CRC, same frame on the wire.
+TEST(Frame, PartsAreTheContiguousEncoding) {
+  Bytes body(300000);
+  for (std::size_t i = 0; i < body.size(); ++i) body[i] = static_cast<std::uint8_t>(i * 7 + 1);
+  const auto shared = std::make_shared<const Bytes>(body);
+  const MessageParts job = jobParts(2, shared);
+  EXPECT_EQ(job.body.get(), shared.get());  // shared, not copied
+  const Bytes job_payload = encode(JobMessage{2, body});
+  EXPECT_EQ(job.size(), job_payload.size());
+  EXPECT_EQ(job.crc, crc32c(job_payload));
+  EXPECT_EQ(encodeFrame(MessageType::kJob, 9, job),
+            encodeFrame({MessageType::kJob, 9, job_payload}));
+  const auto h =
+      encodeHeader(MessageType::kJob, 9, static_cast<std::uint32_t>(job.size()), job.crc);
+  const Bytes contiguous = encodeFrame({MessageType::kJob, 9, job_payload});
+  EXPECT_TRUE(std::equal(h.begin(), h.end(), contiguous.begin()));
+
+  for (const JobStatus st : {JobStatus::kOk, JobStatus::kFailed}) {
+    const ResultMessage r{2, st, st == JobStatus::kOk ? "" : "it broke", body};
+    const Bytes payload = encode(r);
+    ResultMessage moved = r;
+    const MessageParts parts = resultParts(std::move(moved));
+    EXPECT_EQ(parts.crc, crc32c(payload));
+    EXPECT_EQ(encodeFrame(MessageType::kResult, 4, parts),
+              encodeFrame({MessageType::kResult, 4, payload}));
+  }
+}
+
+TEST(Frame, ViewAndInPlaceDecodersMatchTheCopyingOnes) {
+  const Bytes jp = encode(JobMessage{3, bytesOf("the job body")});
+  const JobView v = decodeJobView(jp);
+  EXPECT_EQ(v.kind, 3);
+  EXPECT_EQ(Bytes(v.body.begin(), v.body.end()), bytesOf("the job body"));
+  EXPECT_EQ(v.body.data(), jp.data() + 10);  // a view into the payload
+  const ResultMessage r{2, JobStatus::kFailed, "why", bytesOf("result body")};
+  Bytes rp = encode(r);
+  const ResultMessage a = decodeResult(std::span<const std::uint8_t>(rp));
+  const ResultMessage b = decodeResult(std::move(rp));
+  EXPECT_EQ(a.kind, b.kind);
+  EXPECT_EQ(a.status, b.status);
+  EXPECT_EQ(a.error, b.error);
+  EXPECT_EQ(a.body, b.body);
+  EXPECT_EQ(b.body, bytesOf("result body"));
+  // The same rejections: truncation, trailing bytes, a bad status.
+  for (std::size_t cut = 0; cut < jp.size(); ++cut)
+    EXPECT_THROW(decodeJobView(std::span(jp).first(cut)), DecodeError);
+  Bytes longer = jp;
+  longer.push_back(0);
+  EXPECT_THROW(decodeJobView(longer), DecodeError);
+  const Bytes good = encode(r);
+  for (std::size_t cut = 0; cut < good.size(); ++cut)
+    EXPECT_THROW(decodeResult(Bytes(good.begin(), good.begin() + static_cast<long>(cut))),
+                 DecodeError);
+  Bytes status = good;
+  status[2] = 7;
+  EXPECT_THROW(decodeResult(std::move(status)), DecodeError);
+}
+
+// Over a real socket: frames sent as parts (one body shared by two frames,
+// as the pool sends one job to two replicas) arrive as the contiguous frames
+// would, CRC-checked by the receiving channel; a wrapper (fault injector)
+// still sees every parts frame as one contiguous frame through sendEncoded.
+class CountingWrapper : public ChannelWrapper {
+ public:
+  using ChannelWrapper::ChannelWrapper;
+  void sendEncoded(Bytes frame) override {
+    seen.push_back(frame);
+    ChannelWrapper::sendEncoded(std::move(frame));
+  }
+  std::vector<Bytes> seen;
+};
+
+TEST(Channel, SendsPartsAsTheContiguousFrames) {
+  namespace asio = boost::asio;
+  asio::io_context io;
+  asio::local::stream_protocol::socket a(io), b(io);
+  asio::local::connect_pair(a, b);
+  auto tx = std::make_shared<CountingWrapper>(makeSocketChannel(std::move(a)));
+  auto rx = makeSocketChannel(std::move(b));
+  std::vector<Frame> got;
+  std::optional<CloseReason> closed;
+  rx->start([&](Frame f) { got.push_back(std::move(f)); },
+            [&](CloseReason r, std::optional<FrameError>, std::string) { closed = r; });
+  tx->start([](Frame) {}, [](CloseReason, std::optional<FrameError>, std::string) {});
+  Bytes big(3u << 20);
+  for (std::size_t i = 0; i < big.size(); ++i) big[i] = static_cast<std::uint8_t>(i >> 5);
+  const MessageParts job = jobParts(1, std::make_shared<const Bytes>(big));
+  // An unwrapped socket channel: the gather write.
+  asio::local::stream_protocol::socket c(io), d(io);
+  asio::local::connect_pair(c, d);
+  auto tx2 = makeSocketChannel(std::move(c));
+  auto rx2 = makeSocketChannel(std::move(d));
+  std::vector<Frame> got2;
+  rx2->start([&](Frame f) { got2.push_back(std::move(f)); },
+             [](CloseReason, std::optional<FrameError>, std::string) {});
+  tx2->start([](Frame) {}, [](CloseReason, std::optional<FrameError>, std::string) {});
+  tx2->sendParts(MessageType::kJob, 1, job);
+  tx2->sendParts(MessageType::kJob, 2, job);
+  tx2->send(MessageType::kHeartbeat, 0, encode(Heartbeat{5}));
+  tx->sendParts(MessageType::kJob, 3, job);
+  while (got2.size() < 3 || got.empty()) io.run_one();
+  const Bytes expected = encode(JobMessage{1, big});
+  ASSERT_EQ(got2.size(), 3u);
+  EXPECT_EQ(got2[0].job_id, 1u);
+  EXPECT_EQ(got2[1].job_id, 2u);
+  EXPECT_EQ(got2[0].payload, expected);
+  EXPECT_EQ(got2[1].payload, expected);
+  EXPECT_EQ(decodeHeartbeat(got2[2].payload).key, 5u);
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0].payload, expected);
+  ASSERT_EQ(tx->seen.size(), 1u);
+  EXPECT_EQ(tx->seen[0], encodeFrame({MessageType::kJob, 3, expected}));
+  EXPECT_FALSE(closed);
 }
 
 }  // namespace

@@ -23,6 +23,10 @@ inline GestaltParams centredParams(double cell = 0.2) {
   p.yN = 5.0;
   p.xstep = cell;
   p.ystep = cell;
+  // The hand-built scenes are laid out for the seed's rover-width patch
+  // (obstacles grow by half the width); the footprint patch has its own
+  // checks in test_gestalt_params.cpp and the traverse tests.
+  p.patch_extent = PatchExtent::kWidth;
   return p;
 }
 

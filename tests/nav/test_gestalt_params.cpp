@@ -111,15 +111,23 @@ TEST(GestaltParams, GridCellsAndPatchFollowTheResolution) {
   GestaltParams p;
   p.x0 = p.y0 = 0;
   p.xN = p.yN = 9;
-  for (const auto& [cell, elts, radius] :
-       std::vector<std::tuple<double, int, int>>{{0.5, 18, 1}, {0.2, 45, 2}, {0.1, 90, 4}}) {
+  for (const auto& [cell, elts, radius, footprint] : std::vector<std::tuple<double, int, int, int>>{
+           {0.5, 18, 1, 1}, {0.2, 45, 2, 3}, {0.1, 90, 4, 7}}) {
     p.xstep = p.ystep = cell;
+    // The patch: cells overlapped by a rover-width (0.84 m) square (the
+    // seed) ...
+    p.patch_extent = PatchExtent::kWidth;
     EXPECT_FALSE(p.validate().has_value()) << cell;
     EXPECT_EQ(p.xelts(), elts);
     EXPECT_EQ(p.yelts(), elts);
-    // The patch: cells overlapped by a rover-width (0.84 m) square.
     EXPECT_EQ(p.patchRadiusX(), radius) << cell;
     EXPECT_EQ(p.patchRadiusY(), radius) << cell;
+    // ... or by the square that holds the 1.04 × 0.84 m footprint at any
+    // heading (side 1.337 m, the default).
+    p.patch_extent = PatchExtent::kFootprint;
+    EXPECT_FALSE(p.validate().has_value()) << cell;
+    EXPECT_EQ(p.patchRadiusX(), footprint) << cell;
+    EXPECT_EQ(p.patchRadiusY(), footprint) << cell;
   }
 }
 
@@ -153,7 +161,13 @@ TEST(GestaltParams, BadValuesAreRejectedNamingTheKey) {
               p.enabled_tests = {HazardTest::kStep, HazardTest::kStep};
             }),
             "enabled-tests");
-  EXPECT_EQ(badKey([](auto& p) { p.outliers_per_cell = 13; }), "outliers-per-cell");
+  // At most half the patch: 12 of the seed's 5 × 5, 24 of the footprint's 7 × 7.
+  EXPECT_EQ(badKey([](auto& p) { p.outliers_per_cell = 25; }), "outliers-per-cell");
+  EXPECT_EQ(badKey([](auto& p) {
+              p.patch_extent = PatchExtent::kWidth;
+              p.outliers_per_cell = 13;
+            }),
+            "outliers-per-cell");
   EXPECT_EQ(badKey([](auto& p) { p.eigen_ratio = 0.5; }), "eigen-ratio");
   EXPECT_EQ(badKey([](auto& p) { p.min_cell_coverage = 1.2; }), "min-cell-coverage");
   EXPECT_EQ(badKey([](auto& p) { p.roughness_fraction = 0; }), "roughness-fraction");

@@ -6,6 +6,7 @@ ftsim_test(test_rh_proc_config
 ftsim_test(test_rh_proc_time SOURCES test_event_queue.cpp test_job_timing.cpp DEPS ftsim::rh_proc)
 ftsim_test(test_rh_proc_workers SOURCES test_worker_pool.cpp test_redundancy.cpp DEPS ftsim::rh_proc)
 add_dependencies(test_rh_proc_workers ftsim-coproc)
+ftsim_test(test_rh_proc_traverse SOURCES test_traverse.cpp DEPS ftsim::rh_proc)
 ftsim_test(test_rh_proc_throughput SOURCES test_throughput.cpp DEPS ftsim::rh_proc)
 add_dependencies(test_rh_proc_throughput ftsim-coproc)
 

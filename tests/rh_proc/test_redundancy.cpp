@@ -173,5 +173,35 @@ TEST(Redundancy, RealWorkersAgreeAndSurviveAKill) {
   EXPECT_EQ(m.executions[0].slot, -1);
 }
 
+// Replicas on real workers — one after another on one worker (temporal),
+// side by side on two (spatial), all sending one shared body — return the
+// bytes the master's own execution returns.
+TEST(Redundancy, RealWorkersReturnTheMastersBytes) {
+  WorkerPool pool(FTSIM_BINARY_DIR "/bin/ftsim-coproc", {"g4", "g4"});
+  pool.start();
+  PoolRunner runner(pool, "rad750-133");
+  Bytes payload(700000);
+  for (std::size_t i = 0; i < payload.size(); ++i)
+    payload[i] = static_cast<std::uint8_t>((i * 2654435761u) >> 24);
+  const Bytes job = coproc::encodeEchoJob({0, payload});
+  const Execution master = runner.runOnMaster(JobKind::kEcho, job);
+  ASSERT_TRUE(master.completed);
+  for (const Policy p : {Policy::kDmrTemporal, Policy::kDmrSpatial}) {
+    const JobDecision d = runRedundant(params(p), runner, JobKind::kEcho, job);
+    ASSERT_EQ(d.executions.size(), 2u);
+    EXPECT_EQ(d.counts[Decision::kAgree], 1);
+    for (const Execution& e : d.executions) {
+      EXPECT_TRUE(e.completed);
+      EXPECT_EQ(e.result, master.result);
+      EXPECT_EQ(e.bytes_in, job.size());
+      EXPECT_EQ(e.bytes_out, payload.size());
+      EXPECT_EQ(e.attempts, 1);
+    }
+    EXPECT_EQ(d.executions[1].slot, p == Policy::kDmrTemporal ? 0 : 1);
+    ASSERT_TRUE(d.accepted);
+    EXPECT_EQ(*d.accepted, master.result);
+  }
+}
+
 }  // namespace
 }  // namespace ftsim::rh_proc

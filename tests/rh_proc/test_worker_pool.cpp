@@ -152,6 +152,47 @@ TEST(WorkerPool, CorruptedFrameIsRejectedAndTheJobResent) {
   EXPECT_EQ(pool.spawned(), 2);
 }
 
+// Two replicas of one job share one body (and one encoded payload): each
+// worker gets it whole; a bit flipped in transit to one of them (the
+// injector works on its own contiguous copy of the frame) is caught by that
+// worker's CRC check and leaves the other replica's bytes intact.
+TEST(WorkerPool, ReplicasShareOneBodyAndACorruptedCopyStaysLocal) {
+  int wrapped = 0;  // only the first worker of slot 0
+  WorkerPool pool(kCoproc, {"g4", "g4"}, {}, [&](int slot, std::shared_ptr<coproc::Channel> ch) {
+    if (slot != 0 || wrapped++ > 0) return ch;
+    return std::shared_ptr<coproc::Channel>(std::make_shared<CorruptFirstJob>(ch));
+  });
+  pool.start();
+  std::string big(1 << 20, 'x');
+  for (std::size_t i = 0; i < big.size(); ++i) big[i] = static_cast<char>('a' + i % 26);
+  const JobRequest one = echo(0, big);
+  JobRequest other = one;  // same body object, another slot
+  other.slot = 1;
+  ASSERT_EQ(one.body.shared(), other.body.shared());
+  const auto out = pool.run({one, other});
+  ASSERT_TRUE(out[0].completed);
+  ASSERT_TRUE(out[1].completed);
+  EXPECT_EQ(text(out[0]), big);
+  EXPECT_EQ(text(out[1]), big);
+  EXPECT_EQ(out[0].attempts, 2);  // the corrupted frame cost slot 0 its worker
+  EXPECT_EQ(out[1].attempts, 1);
+  EXPECT_TRUE(out[1].losses.empty());
+}
+
+TEST(WorkerPool, WorkerThreadsAreAnOption) {
+  SupervisionParams p;
+  EXPECT_EQ(p.worker_threads, 1);  // a co-processor is one processor
+  p.worker_threads = -1;
+  EXPECT_TRUE(p.validate());
+  for (const int threads : {0, 2}) {
+    p.worker_threads = threads;
+    EXPECT_FALSE(p.validate());
+    WorkerPool pool(kCoproc, {"g4"}, p);
+    pool.start();
+    EXPECT_EQ(text(pool.run({echo(0, "threads")})[0]), "threads");
+  }
+}
+
 TEST(WorkerPool, MissingWorkerBinaryFailsToStart) {
   WorkerPool pool("/nonexistent/ftsim-coproc", {"g4"});
   EXPECT_THROW(pool.start(), std::runtime_error);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <vector>
 
 #include "ftsim/base/check.h"
 #include "ftsim/world/random.h"
@@ -17,7 +18,7 @@ using vision::Pose;
 constexpr double kDeg = std::numbers::pi / 180;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kTile = CameraRays::kBundle;  // [px] side of the tiles sharing a clearance
-constexpr int kGroup = 4;  // tiles per side of the coarser cones marched first
+constexpr int kGroup = 4;                   // tiles per side of the coarser cones marched first
 
 Vec3 faceNormal(int face) {
   Vec3 n = Vec3::Zero();
@@ -80,8 +81,8 @@ bool StereoRenderer::bodyShadow(const Vec3& p, const Vec3& s, const Vec3& inv) c
       const double ax = (b.lo.x() - p.x()) * inv.x(), bx = (b.hi.x() - p.x()) * inv.x();
       const double ay = (b.lo.y() - p.y()) * inv.y(), by = (b.hi.y() - p.y()) * inv.y();
       const double az = (b.lo.z() - p.z()) * inv.z(), bz = (b.hi.z() - p.z()) * inv.z();
-      const double t0 = std::max(std::max(0.0, std::min(ax, bx)),
-                                 std::max(std::min(ay, by), std::min(az, bz)));
+      const double t0 =
+          std::max(std::max(0.0, std::min(ax, bx)), std::max(std::min(ay, by), std::min(az, bz)));
       const double t1 = std::min(std::max(ax, bx), std::min(std::max(ay, by), std::max(az, bz)));
       if (t0 <= t1) return true;
     }
@@ -112,6 +113,10 @@ struct StereoRenderer::Frame {
   Vec3 pos, sun, sun_body, inv_sun;
   Pose pose;
   double reach2 = 0;
+  // A sphere holding the body and mast (world frame), with margin: a point
+  // whose ray to the sun misses it is not in the rover's shadow.
+  Vec3 body_centre = Vec3::Zero();
+  double body_r2 = 0;
   bool sun_up = false, shadows = false, rover_shadow = false;
 };
 
@@ -128,6 +133,17 @@ StereoRenderer::Frame StereoRenderer::frame(const Pose& pose) const {
   f.sun_up = f.sun.z() > 0;
   f.shadows = params_.shadows && f.sun_up;
   f.rover_shadow = f.shadows && params_.rover_shadow && !body_.empty();
+  if (!body_.empty()) {
+    Vec3 lo = body_[0].lo, hi = body_[0].hi;
+    for (const BodyBox& b : body_) {
+      lo = lo.cwiseMin(b.lo);
+      hi = hi.cwiseMax(b.hi);
+    }
+    f.body_centre = f.rot * (0.5 * (lo + hi)) + f.pos;
+    // The margin is far beyond the rounding of the rotations and the slab test.
+    const double r = 0.5 * (hi - lo).norm() * (1 + 1e-6) + 1e-6;
+    f.body_r2 = r * r;
+  }
   return f;
 }
 
@@ -184,110 +200,146 @@ std::vector<StereoRenderer::TileClearance> StereoRenderer::tileClearances(
           const Cone& c = cones[k];
           if (c.empty) continue;
           const Terrain::Clearance cl =
-              group.t == kInf ? group
-                              : terrain.coneClearance(f.rot * c.apex + f.pos, f.rot * c.axis,
-                                                      c.radius, c.spread, t_max, group.t,
-                                                      group.level);
+              group.t == kInf
+                  ? group
+                  : terrain.coneClearance(f.rot * c.apex + f.pos, f.rot * c.axis, c.radius,
+                                          c.spread, t_max, group.t, group.level);
           out[k] = {cl.t, cl.level};
         }
     }
   return out;
 }
 
-// One pixel's ray in the world and where it meets the ground.
+// One pixel's ray in the world, where it meets the ground and what the
+// shading passes have found there so far.
 struct StereoRenderer::Cast {
-  Vec3 d;      // direction, world frame
-  RayHit hit;  // on the terrain, or none
+  Vec3 d;          // direction, world frame
+  RayHit hit;      // on the terrain, or none
+  Vec3 n;          // shading normal at the hit
+  double lit = 0;  // direct sunlight at the hit, shadows included
+  double dn = 0;   // image value before the noise
 };
 
-// A row in two passes: the casts (branchy, each waiting on its own chain of
-// block lookups), then the shading (independent pixels whose texture and
-// shadow lookups overlap). Each pixel is a pure function of the frame, its
-// ray and its position, so the order does not change the image; the tile's
-// clearance only lets the march skip ground its rays cannot hit.
+// A row in passes over its pixels: the casts (branchy, each waiting on its
+// own chain of block lookups), then the shading, split so that each pass is
+// a short loop whose independent pixels overlap (the whole shading of one
+// pixel is one long dependent chain). Each pixel is a pure function of the
+// frame, its ray and its position, so the order does not change the image;
+// the tile's clearance only lets the march skip ground its rays cannot hit.
 void StereoRenderer::renderRow(const Frame& f, const CameraRays& cr, const TileClearance* clear,
                                int y, std::uint64_t noise_seed, std::uint8_t* out, float* range,
                                std::vector<Cast>& casts) const {
   const int w = cr.model.width;
   const CameraRays::Ray* row = &cr.rays[static_cast<std::size_t>(y) * static_cast<std::size_t>(w)];
   casts.resize(static_cast<std::size_t>(w));
+  Cast* const cs = casts.data();
   const Terrain& terrain = scene_->terrain();
   const double max_range = params_.max_range;
   for (int x = 0; x < w; ++x) {
     const CameraRays::Ray& e = row[x];
-    Cast& c = casts[static_cast<std::size_t>(x)];
+    Cast& c = cs[x];
     if (!(e.ifov >= 0)) continue;
     const Vec3 o = f.rot * Vec3(e.ox, e.oy, e.oz) + f.pos;
     c.d = f.rot * Vec3(e.dx, e.dy, e.dz);
     const TileClearance& tc = clear[x / kTile];
     c.hit = terrain.castRay(o, c.d, std::min(static_cast<double>(e.body_t), max_range), tc.t, 0);
   }
-  for (int x = 0; x < w; ++x)
-    shade(f, row[x], casts[static_cast<std::size_t>(x)], x, y, noise_seed, out + x, range + x);
+  // Normals and the sun's incidence.
+  for (int x = 0; x < w; ++x) {
+    Cast& c = cs[x];
+    if (!(row[x].ifov >= 0) || !c.hit.hit()) continue;
+    c.n = terrain.shadingNormal(c.hit.point.x(), c.hit.point.y());
+    c.lit = f.sun_up ? std::max(0.0, c.n.dot(f.sun)) : 0.0;
+  }
+  if (f.shadows) shadeShadows(f, row, cs, w);
+  shadeAlbedo(f, row, cs, w, range);
+  // Noise, then rounded to the nearest DN and clamped (truncation is the
+  // floor for v > 0).
+  const bool noise = params_.noise_sigma > 0;
+  for (int x = 0; x < w; ++x) {
+    if (!(row[x].ifov >= 0)) {
+      out[x] = 0;
+      continue;
+    }
+    double dn = cs[x].dn;
+    if (noise) {
+      const auto bits = static_cast<std::uint32_t>(hash2(noise_seed, x, y) >> 32);
+      dn += params_.noise_sigma * normalFromBits(bits);
+    }
+    const double v = dn + 0.5;
+    out[x] = v >= 255.0 ? std::uint8_t{255}
+             : v > 0    ? static_cast<std::uint8_t>(v)
+                        : std::uint8_t{0};
+  }
 }
 
-// One pixel shaded, noised and quantised.
-inline void StereoRenderer::shade(const Frame& f, const CameraRays::Ray& e, const Cast& c, int x,
-                                  int y, std::uint64_t noise_seed, std::uint8_t* out,
-                                  float* range) const {
-  if (!(e.ifov >= 0)) {
-    *out = 0;
-    *range = std::numeric_limits<float>::quiet_NaN();
-    return;
+// Cast shadows of the lit hits of a row: the terrain's (soft over one bias:
+// in the sun up to one bias below the shadow), then the rover's.
+void StereoRenderer::shadeShadows(const Frame& f, const CameraRays::Ray* row, Cast* cs,
+                                  int w) const {
+  const double bias = std::max(params_.shadow_bias, 1e-6);
+  for (int x = 0; x < w; ++x) {
+    Cast& c = cs[x];
+    if (!(row[x].ifov >= 0) || !c.hit.hit() || !(c.lit > 0)) continue;
+    const double depth = shadow_map_.depthAt(c.hit.point.x(), c.hit.point.y());
+    c.lit *= std::clamp(2.0 - depth / bias, 0.0, 1.0);
   }
-  const Terrain& terrain = scene_->terrain();
+  if (!f.rover_shadow) return;
+  for (int x = 0; x < w; ++x) {
+    Cast& c = cs[x];
+    if (!(row[x].ifov >= 0) || !c.hit.hit() || !(c.lit > 0)) continue;
+    const Vec3& p = c.hit.point;
+    const Vec3 q = p + bias * c.n;
+    const Vec3 v = q - f.body_centre;
+    const double vv = v.squaredNorm(), along = v.dot(f.sun);
+    if (vv > f.body_r2 && (along >= 0 || vv - along * along > f.body_r2)) continue;
+    const double dx = p.x() - f.pose.x, dy = p.y() - f.pose.y;
+    if (dx * dx + dy * dy <= f.reach2 && bodyShadow(f.rot_t * (q - f.pos), f.sun_body, f.inv_sun))
+      c.lit = 0;
+  }
+}
+
+// The image value before the noise and the range of every pixel of a row:
+// Lambertian ground, the rover's grey body, or the sky.
+void StereoRenderer::shadeAlbedo(const Frame& f, const CameraRays::Ray* row, Cast* cs, int w,
+                                 float* range) const {
   const double amb = params_.ambient, direct = 1 - params_.ambient;
   const double max_range = params_.max_range;
-  const double bias = std::max(params_.shadow_bias, 1e-6);
-  const Vec3& d = c.d;
-  const double body_t = e.body_t;
-  const RayHit& hit = c.hit;
-  double dn;
-  if (hit.hit()) {
-    const Vec3 n = terrain.shadingNormal(hit.point.x(), hit.point.y());
-    double lit = f.sun_up ? std::max(0.0, n.dot(f.sun)) : 0.0;
-    if (lit > 0 && f.shadows) {
-      // Soft over one bias: in the sun up to one bias below the shadow.
-      const double depth = shadow_map_.depthAt(hit.point.x(), hit.point.y());
-      lit *= std::clamp(2.0 - depth / bias, 0.0, 1.0);
-      if (lit > 0 && f.rover_shadow) {
-        const double dx = hit.point.x() - f.pose.x, dy = hit.point.y() - f.pose.y;
-        if (dx * dx + dy * dy <= f.reach2 &&
-            bodyShadow(f.rot_t * (hit.point + bias * n - f.pos), f.sun_body, f.inv_sun))
-          lit = 0;
-      }
+  const AlbedoMap& albedo = scene_->albedo();
+  for (int x = 0; x < w; ++x) {
+    const CameraRays::Ray& e = row[x];
+    Cast& c = cs[x];
+    if (!(e.ifov >= 0)) {
+      range[x] = std::numeric_limits<float>::quiet_NaN();
+      continue;
     }
-    // Mip level from the geometric mean of the footprint's two axes.
-    const double footprint = hit.t * e.ifov / std::sqrt(std::max(0.05, std::abs(d.dot(n))));
-    const double a = scene_->albedo().sample(hit.point, footprint);
-    dn = params_.exposure * a * (amb + direct * lit);
-    *range = static_cast<float>(hit.t);
-  } else if (body_t < max_range) {
-    int face = 0;
-    double best = kInf;
-    const Vec3 ob(e.ox, e.oy, e.oz), db(e.dx, e.dy, e.dz);
-    for (const BodyBox& b : body_) {
-      int fc = 0;
-      const double t = boxEntry(b, ob, db, &fc);
-      if (t < best) {
-        best = t;
-        face = fc;
+    const RayHit& hit = c.hit;
+    if (hit.hit()) {
+      // Mip level from the geometric mean of the footprint's two axes.
+      const double footprint = hit.t * e.ifov / std::sqrt(std::max(0.05, std::abs(c.d.dot(c.n))));
+      const double a = albedo.sample(hit.point, footprint);
+      c.dn = params_.exposure * a * (amb + direct * c.lit);
+      range[x] = static_cast<float>(hit.t);
+    } else if (e.body_t < max_range) {
+      int face = 0;
+      double best = kInf;
+      const Vec3 ob(e.ox, e.oy, e.oz), db(e.dx, e.dy, e.dz);
+      for (const BodyBox& b : body_) {
+        int fc = 0;
+        const double t = boxEntry(b, ob, db, &fc);
+        if (t < best) {
+          best = t;
+          face = fc;
+        }
       }
+      const double lit = f.sun_up ? std::max(0.0, (f.rot * faceNormal(face)).dot(f.sun)) : 0.0;
+      c.dn = params_.exposure * params_.body_albedo * (amb + direct * lit);
+      range[x] = static_cast<float>(e.body_t);
+    } else {
+      c.dn = params_.sky;
+      range[x] = std::numeric_limits<float>::infinity();
     }
-    const double lit = f.sun_up ? std::max(0.0, (f.rot * faceNormal(face)).dot(f.sun)) : 0.0;
-    dn = params_.exposure * params_.body_albedo * (amb + direct * lit);
-    *range = static_cast<float>(body_t);
-  } else {
-    dn = params_.sky;
-    *range = std::numeric_limits<float>::infinity();
   }
-  if (params_.noise_sigma > 0) {
-    const auto bits = static_cast<std::uint32_t>(hash2(noise_seed, x, y) >> 32);
-    dn += params_.noise_sigma * normalFromBits(bits);
-  }
-  // Rounded to the nearest DN and clamped (truncation is the floor for v > 0).
-  const double v = dn + 0.5;
-  *out = v >= 255.0 ? std::uint8_t{255} : v > 0 ? static_cast<std::uint8_t>(v) : std::uint8_t{0};
 }
 
 RenderedView StereoRenderer::renderView(const CameraRays& cr, const Pose& pose,
@@ -306,8 +358,8 @@ RenderedView StereoRenderer::renderView(const CameraRays& cr, const Pose& pose,
   for (int y = 0; y < h; ++y) {
     auto* out = view.image.ptr<std::uint8_t>(y);
     auto* rng = view.range.ptr<float>(y);
-    renderRow(f, cr, &clear[static_cast<std::size_t>(y / kTile) * tiles_x], y, noise_seed, out,
-              rng, casts);
+    renderRow(f, cr, &clear[static_cast<std::size_t>(y / kTile) * tiles_x], y, noise_seed, out, rng,
+              casts);
   }
   return view;
 }
@@ -338,8 +390,8 @@ StereoFrame StereoRenderer::render(const StereoRig& rig, const Pose& pose,
   for (int y = 0; y < h; ++y) {
     const std::size_t tile_row = static_cast<std::size_t>(y / kTile) * tiles_x;
     for (int k = 0; k < 2; ++k)
-      renderRow(f, *rays[k], &clear[k][tile_row], y, seeds[k],
-                views[k]->image.ptr<std::uint8_t>(y), views[k]->range.ptr<float>(y), casts);
+      renderRow(f, *rays[k], &clear[k][tile_row], y, seeds[k], views[k]->image.ptr<std::uint8_t>(y),
+                views[k]->range.ptr<float>(y), casts);
   }
   return out;
 }

@@ -63,6 +63,15 @@ class Channel {
   void send(MessageType type, std::uint64_t job_id, Bytes payload) {
     sendEncoded(encodeFrame({type, job_id, std::move(payload)}));
   }
+  /// Queues one message whose payload is held as parts (see MessageParts);
+  /// the bytes on the wire are the same as send() of the contiguous payload.
+  /// This default builds the contiguous frame and goes through
+  /// sendEncoded(), so a wrapper (fault injector) sees every frame; the
+  /// socket channel overrides it to write header, head and the shared body
+  /// without copying the body.
+  virtual void sendParts(MessageType type, std::uint64_t job_id, const MessageParts& parts) {
+    sendEncoded(encodeFrame(type, job_id, parts));
+  }
 };
 
 /// Forwards every call to an inner channel; injectors override what they need.
@@ -109,7 +118,19 @@ class SocketChannel : public Channel, public std::enable_shared_from_this<Socket
 
   void sendEncoded(Bytes frame) override {
     if (closed_) return;
-    out_.push_back(std::move(frame));
+    out_.push_back(Outgoing{std::move(frame), {}, {}, nullptr});
+    if (out_.size() == 1) writeNext();
+  }
+
+  // Gather write: the header, the head and the shared body go out as one
+  // buffer sequence; the body is referenced, not copied.
+  void sendParts(MessageType type, std::uint64_t job_id, const MessageParts& parts) override {
+    if (closed_) return;
+    out_.push_back(
+        Outgoing{{},
+                 encodeHeader(type, job_id, static_cast<std::uint32_t>(parts.size()), parts.crc),
+                 parts.head,
+                 parts.body});
     if (out_.size() == 1) writeNext();
   }
 
@@ -154,7 +175,13 @@ class SocketChannel : public Channel, public std::enable_shared_from_this<Socket
 
   void writeNext() {
     auto self = this->shared_from_this();
-    boost::asio::async_write(socket_, boost::asio::buffer(out_.front()),
+    const Outgoing& o = out_.front();
+    std::array<boost::asio::const_buffer, 3> bufs = {
+        boost::asio::buffer(o.bytes), boost::asio::const_buffer(), {}};
+    if (o.body)
+      bufs = {boost::asio::buffer(o.header), boost::asio::buffer(o.head),
+              boost::asio::buffer(*o.body)};
+    boost::asio::async_write(socket_, bufs,
                              [self](const boost::system::error_code& ec, std::size_t) {
                                if (ec) return self->ioFailed(ec);
                                if (self->closed_) return;
@@ -193,7 +220,15 @@ class SocketChannel : public Channel, public std::enable_shared_from_this<Socket
   std::uint32_t max_payload_;
   std::array<std::uint8_t, kHeaderSize> header_{};
   Bytes body_;
-  std::deque<Bytes> out_;
+  // A queued frame: a whole encoded frame (`bytes`), or one sent as parts
+  // (`body` set): `header`, then `head` and the shared `body`.
+  struct Outgoing {
+    Bytes bytes;
+    std::array<std::uint8_t, kHeaderSize> header;
+    Bytes head;
+    std::shared_ptr<const Bytes> body;
+  };
+  std::deque<Outgoing> out_;
   bool closed_ = false;
   bool close_when_flushed_ = false;
   FrameHandler on_frame_;

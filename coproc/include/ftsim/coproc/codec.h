@@ -117,9 +117,14 @@ class Decoder {
     return s;
   }
   Bytes getBytes() {
+    const auto b = getByteSpan();
+    return Bytes(b.begin(), b.end());
+  }
+  /// A byte block as a view into the decoded data (valid as long as it is).
+  std::span<const std::uint8_t> getByteSpan() {
     const auto n = get<std::uint64_t>();
     need(n, "byte block");
-    Bytes b(data_.begin() + static_cast<long>(pos_), data_.begin() + static_cast<long>(pos_ + n));
+    const auto b = data_.subspan(pos_, n);
     pos_ += n;
     return b;
   }

@@ -16,7 +16,9 @@
 // Socket-free: sessions in coproc/rh_proc do the I/O. Thread-safe functions.
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -73,6 +75,28 @@ struct Frame {
 
 /// Header followed by payload, with the CRC filled in.
 Bytes encodeFrame(const Frame& frame);
+
+/// The 24 header bytes of a frame whose payload has `payload_len` bytes and
+/// CRC-32C `crc`.
+std::array<std::uint8_t, kHeaderSize> encodeHeader(MessageType type, std::uint64_t job_id,
+                                                   std::uint32_t payload_len, std::uint32_t crc);
+
+/// A message payload held as a small head followed by a shared, immutable
+/// body (a job or result body of up to megabytes), with the CRC-32C of the
+/// whole payload (head ‖ body) computed once. On the wire it is the same
+/// payload as the contiguous encoding; it only lets a channel send it
+/// without copying the body (gather write), and the same job to several
+/// replicas without copying or checksumming it again.
+struct MessageParts {
+  Bytes head;
+  std::shared_ptr<const Bytes> body;  ///< never null
+  std::uint32_t crc = 0;              ///< of head ‖ body
+  std::size_t size() const { return head.size() + body->size(); }
+};
+
+/// Header, head and body as one contiguous frame (what encodeFrame gives for
+/// the same payload).
+Bytes encodeFrame(MessageType type, std::uint64_t job_id, const MessageParts& parts);
 
 /// The header in the first kHeaderSize bytes, or the reason to drop.
 struct HeaderResult {
@@ -147,6 +171,12 @@ Bytes encode(const JobMessage& m);
 Bytes encode(const ResultMessage& m);
 Bytes encode(const Reject& m);
 
+/// The payload of a JobMessage / ResultMessage as parts (see MessageParts),
+/// byte-identical to encode(JobMessage) / encode(ResultMessage); the body is
+/// shared or moved, not copied.
+MessageParts jobParts(std::uint16_t kind, std::shared_ptr<const Bytes> body);
+MessageParts resultParts(ResultMessage&& m);
+
 /// Decoders throw DecodeError on a malformed payload.
 Hello decodeHello(std::span<const std::uint8_t> p);
 Auth decodeAuth(std::span<const std::uint8_t> p);
@@ -154,6 +184,15 @@ AuthResult decodeAuthResult(std::span<const std::uint8_t> p);
 Heartbeat decodeHeartbeat(std::span<const std::uint8_t> p);
 JobMessage decodeJob(std::span<const std::uint8_t> p);
 ResultMessage decodeResult(std::span<const std::uint8_t> p);
+/// Same checks as decodeJob; the body is a view into `p` (no copy).
+struct JobView {
+  std::uint16_t kind = 0;
+  std::span<const std::uint8_t> body;
+};
+JobView decodeJobView(std::span<const std::uint8_t> p);
+/// Same checks as decodeResult; takes the body out of `p` in place (no new
+/// buffer, no second copy of the body).
+ResultMessage decodeResult(Bytes&& p);
 Reject decodeReject(std::span<const std::uint8_t> p);
 
 }  // namespace ftsim::coproc

@@ -8,7 +8,10 @@
 // one job at a time on a separate job thread (so heartbeats keep flowing
 // while a job runs), and exits cleanly on shutdown or EOF.
 //
-// Threading: one I/O thread (Asio) and one job thread inside the process.
+// Threading: one I/O thread (Asio) and one job thread inside the process;
+// a job's OpenCV loops use `threads` threads (default 1: the worker stands
+// for one processor, and on a shared host several workers with a thread per
+// core each would oversubscribe it).
 #pragma once
 
 #include <cstdint>
@@ -30,6 +33,7 @@ struct WorkerOptions {
   std::string processor = "host";      ///< processor model this worker stands for
   std::uint32_t max_payload = kDefaultMaxPayload;  ///< [bytes] frame payload cap
   std::uint32_t auth_timeout_ms = 5000;            ///< [ms] for a TCP peer to authenticate
+  int threads = 1;  ///< OpenCV threads of a job (one co-processor is one processor); 0 = all cores
 };
 
 /// Exit codes of a worker.

@@ -82,7 +82,7 @@ struct GestaltParams {
   /// e = min(raw range, range above the plane); false: the raw range only.
   bool step_from_plane = true;
   /// What the configuration-space patch covers (not in Table 1; see gestalt.h).
-  PatchExtent patch_extent = PatchExtent::kWidth;
+  PatchExtent patch_extent = PatchExtent::kFootprint;
 
   // Hazard (goodness, certainty) pairs -------------------------------------
   HazardValue unknown = {11, 0};        ///< cell without enough data

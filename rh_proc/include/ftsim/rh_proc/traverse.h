@@ -59,9 +59,13 @@ struct TraverseParams {
   /// under them); < 0 = off.
   double self_mask_margin = 0.05;
   /// [m] Range points farther than this from the stereo pair that imaged
-  /// them are dropped before GESTALT (beyond it the pair's height error is
-  /// too large for the step and roughness tests); 0 = keep all.
-  double max_point_range = 2.5;
+  /// them are dropped before GESTALT; 0 = keep all. For the default front
+  /// hazard pair (10 cm baseline, 256 px after the pyramid) the height error
+  /// of triangulated points against the true surface grows from under 1 %
+  /// of points off by > 5 cm within 1.5 m to 10–20 % at 1.5–3 m and over
+  /// 40 % beyond; those points raise false step and roughness hazards over
+  /// flat sand (measured on the default scenario, k = 0.02).
+  double max_point_range = 1.5;
   vision::StereoParams stereo = traverseStereoDefaults();
 
   template <class V>
@@ -149,15 +153,15 @@ struct CycleRecord {
   nav::DriveCommand command;
   nav::VoteRow waypoint, hazard, merged;
   bool rear_imaged = false;
-  bool safe = false;            ///< GESTALT found an arc that is not vetoed
-  unsigned hazards = 0;         ///< world::Hazard bits entered while driving
-  double distance_to_goal = 0;  ///< [m] true, after driving
-  double path_length = 0;       ///< [m] true, since the start
-  double odometry_error = 0;    ///< [m]
-  std::size_t stereo_points = 0;        ///< from stereo, forward (+ rear) pairs
-  std::size_t points_self_masked = 0;   ///< of those, dropped by the self mask
-  std::size_t points_out_of_range = 0;  ///< of those, dropped beyond max-point-range
-  std::size_t gestalt_points = 0;       ///< given to GESTALT (the rest)
+  bool safe = false;                     ///< GESTALT found an arc that is not vetoed
+  unsigned hazards = 0;                  ///< world::Hazard bits entered while driving
+  double distance_to_goal = 0;           ///< [m] true, after driving
+  double path_length = 0;                ///< [m] true, since the start
+  double odometry_error = 0;             ///< [m]
+  std::size_t stereo_points = 0;         ///< from stereo, forward (+ rear) pairs
+  std::size_t points_self_masked = 0;    ///< of those, dropped by the self mask
+  std::size_t points_out_of_range = 0;   ///< of those, dropped beyond max-point-range
+  std::size_t gestalt_points = 0;        ///< given to GESTALT (the rest)
   vision::StereoWorkCounts stereo_work;  ///< forward (+ rear) pairs
   nav::GestaltWorkCounts gestalt_work;   ///< of the accepted step
   std::vector<JobRecord> jobs;           ///< stereo (1–2), GESTALT (1–2)
@@ -165,10 +169,20 @@ struct CycleRecord {
   double host_render_ms = 0, host_stereo_ms = 0, host_gestalt_ms = 0, host_drive_ms = 0;
 };
 
-/// How a traverse ended. kNoSafeArc: GESTALT vetoed every arc and point
+/// How a traverse ended. kReachedGoal: the true position is within the
+/// scenario's goal-tolerance. kNoSafeArc: GESTALT vetoed every arc and point
 /// turn (the rover stops rather than drive into a hazard it sees; that
-/// cycle is recorded, not driven).
-enum class TraverseEnd : std::uint8_t { kReachedGoal, kHazard, kBudget, kNoResult, kNoSafeArc };
+/// cycle is recorded, not driven). kArrivedOffGoal: the rover's odometry
+/// estimate is within goal-tolerance but the truth is not (it stops where
+/// it believes the goal is; final_distance is the odometry miss).
+enum class TraverseEnd : std::uint8_t {
+  kReachedGoal,
+  kHazard,
+  kBudget,
+  kNoResult,
+  kNoSafeArc,
+  kArrivedOffGoal
+};
 std::string_view toString(TraverseEnd e);
 
 struct TraverseSummary {
@@ -177,7 +191,10 @@ struct TraverseSummary {
   double path_length = 0;        ///< [m] true
   double straight_distance = 0;  ///< [m] start to goal
   double final_distance = 0;     ///< [m] true position to goal at the end
-  unsigned hazards = 0;          ///< every hazard bit entered
+  /// [m] the rover's estimate to the goal at the end (kArrivedOffGoal when
+  /// within goal-tolerance while final_distance is not).
+  double final_estimated_distance = 0;
+  unsigned hazards = 0;  ///< every hazard bit entered
   std::uint64_t seed = 0;
 };
 

@@ -43,6 +43,7 @@ struct SupervisionParams {
   int max_payload_mib = 64;          ///< [MiB] frame payload cap, in [1, 1024]
   int worker_address_space_mib = 0;  ///< [MiB] worker address-space limit; 0 = none
   int worker_cpu_seconds = 0;        ///< [s] worker CPU-time limit; 0 = none
+  int worker_threads = 1;            ///< OpenCV threads per worker; 0 = one per core
 
   template <class V>
   void visit(V& v) {
@@ -57,6 +58,8 @@ struct SupervisionParams {
     v("worker-address-space", worker_address_space_mib, "MiB",
       "worker address-space limit; 0 = none");
     v("worker-cpu", worker_cpu_seconds, "s", "worker CPU-time limit; 0 = none");
+    v("worker-threads", worker_threads, "",
+      "OpenCV threads per worker (a co-processor is one processor); 0 = one per core");
   }
   ParamCheck validate() const;
 };
@@ -80,10 +83,26 @@ struct LossEvent {
   std::string detail;
 };
 
+/// An immutable job body, shared by every request (replica) that carries it:
+/// built once from a Bytes, never copied per request or per dispatch.
+class JobBody {
+ public:
+  JobBody() : p_(std::make_shared<const coproc::Bytes>()) {}
+  JobBody(coproc::Bytes b)  // NOLINT(google-explicit-constructor): a body is its bytes
+      : p_(std::make_shared<const coproc::Bytes>(std::move(b))) {}
+  explicit JobBody(std::shared_ptr<const coproc::Bytes> p)
+      : p_(p ? std::move(p) : std::make_shared<const coproc::Bytes>()) {}
+  const coproc::Bytes& bytes() const { return *p_; }
+  const std::shared_ptr<const coproc::Bytes>& shared() const { return p_; }
+
+ private:
+  std::shared_ptr<const coproc::Bytes> p_;
+};
+
 struct JobRequest {
   int slot = 0;  ///< which worker runs it
   coproc::JobKind kind = coproc::JobKind::kEcho;
-  coproc::Bytes body;
+  JobBody body;  ///< requests for the same job (replicas) share one body
   std::chrono::milliseconds expected_host{0};  ///< expected host time; sets the deadline
 };
 
@@ -114,6 +133,9 @@ class WorkerPool {
   void start();
 
   /// Runs the jobs (same-slot jobs in order) and returns one outcome per job.
+  /// Requests that share a body and kind (replicas of one job) share one
+  /// encoded job payload and its CRC-32C: each dispatch writes only its own
+  /// frame header and then the shared bytes.
   std::vector<JobOutcome> run(std::vector<JobRequest> jobs);
 
   int size() const;

@@ -116,8 +116,10 @@ class StereoRenderer {
   void renderRow(const Frame& f, const CameraRays& rays, const TileClearance* clear, int y,
                  std::uint64_t noise_seed, std::uint8_t* out, float* range,
                  std::vector<Cast>& casts) const;
-  void shade(const Frame& f, const CameraRays::Ray& ray, const Cast& cast, int x, int y,
-             std::uint64_t noise_seed, std::uint8_t* out, float* range) const;
+  /// Shading passes over the `w` casts of one row (renderRow).
+  void shadeShadows(const Frame& f, const CameraRays::Ray* row, Cast* casts, int w) const;
+  void shadeAlbedo(const Frame& f, const CameraRays::Ray* row, Cast* casts, int w,
+                   float* range) const;
   /// Whether the rover's body or mast shades `p_body` (rover frame) from
   /// the sun (`inv_sun`: componentwise inverse of the sun direction, rover frame).
   bool bodyShadow(const Vec3& p_body, const Vec3& sun_body, const Vec3& inv_sun) const;
