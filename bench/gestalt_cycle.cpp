@@ -2,6 +2,10 @@
 // to grid, plane fits, traversability, arcs, votes, selection) on a 9 × 9 m
 // grid at 50, 20 and 10 cm cells — the setting of the seed's Table 3, where a
 // Pentium III 500 took 0.42 / 0.58 / 1.61 s (stereo included). One thread.
+// BM_GestaltCycle/<cell> uses the seed's rover-width patch (obstacles grow
+// by half the width, as Table 3 ran); /<cell>_footprint the patch holding
+// the rover footprint at any heading, the traverse default (more cells per
+// patch: 7 × 7 instead of 5 × 5 at 20 cm).
 //
 // The range points come from a synthetic stereo view: a mast camera 1 m up,
 // looking 35° down with a 60° × 50° field of view, 256 × 256 rays cast onto
@@ -131,21 +135,25 @@ const Scene& scene() {
   return s;
 }
 
-GestaltParams params(double cell) {
-  GestaltParams p;  // Table 1 defaults, on the 9 × 9 m grid of Table 3
+// Table 1 defaults on the 9 × 9 m grid of Table 3, with the seed's
+// rover-width patch (as Table 3 timed it, and as the calibration uses) or
+// the footprint patch the traverse uses by default.
+GestaltParams params(double cell, ftsim::nav::PatchExtent extent) {
+  GestaltParams p;
   p.x0 = p.y0 = -4.5;
   p.xN = p.yN = 4.5;
   p.xstep = p.ystep = cell;
+  p.patch_extent = extent;
   return p;
 }
 
-void BM_GestaltCycle(benchmark::State& state, double cell) {
+void BM_GestaltCycle(benchmark::State& state, double cell, ftsim::nav::PatchExtent extent) {
   const Scene& s = scene();
   if (s.points.size() < 50000) {
     state.SkipWithError("the synthetic scene has fewer than 50 000 range points");
     return;
   }
-  const GestaltParams p = params(cell);
+  const GestaltParams p = params(cell, extent);
   const ftsim::vision::Pose pose;
   const Eigen::Vector2d goal(8.0, 0.5);
   GestaltOutput out;
@@ -156,6 +164,7 @@ void BM_GestaltCycle(benchmark::State& state, double cell) {
     for (std::size_t k = 0; k < host.size(); ++k) host[k] += out.host_ms[k];
   }
   state.counters["cell_m"] = cell;
+  state.counters["patch_cells"] = (2 * p.patchRadiusX() + 1) * (2 * p.patchRadiusY() + 1);
   state.counters["points"] = static_cast<double>(s.points.size());
   state.counters["grid_cells"] = static_cast<double>(out.map.cellCount());
   out.work.visit([&](GestaltStage, const char* key, std::uint64_t v) {
@@ -168,9 +177,14 @@ void BM_GestaltCycle(benchmark::State& state, double cell) {
   state.counters["chosen_arc"] = out.chosen;
 }
 
-BENCHMARK_CAPTURE(BM_GestaltCycle, 50cm, 0.5)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_GestaltCycle, 20cm, 0.2)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_GestaltCycle, 10cm, 0.1)->Unit(benchmark::kMillisecond);
+constexpr auto kWidth = ftsim::nav::PatchExtent::kWidth;
+constexpr auto kFootprint = ftsim::nav::PatchExtent::kFootprint;
+BENCHMARK_CAPTURE(BM_GestaltCycle, 50cm, 0.5, kWidth)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_GestaltCycle, 20cm, 0.2, kWidth)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_GestaltCycle, 10cm, 0.1, kWidth)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_GestaltCycle, 50cm_footprint, 0.5, kFootprint)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_GestaltCycle, 20cm_footprint, 0.2, kFootprint)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_GestaltCycle, 10cm_footprint, 0.1, kFootprint)->Unit(benchmark::kMillisecond);
 
 // One whole cycle of the closed-loop traverse on the default scenario, in
 // one process (render the forward pair at the true pose, stereo, GESTALT,
