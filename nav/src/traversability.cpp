@@ -309,6 +309,17 @@ CellAnalysis analyseTraversability(const GestaltParams& p, MapState& m, GestaltW
     zmax = windowExtreme(hi, w, h, rx, ry, -kInf, [](double a, double b) { return a > b ? a : b; });
     zmin = windowExtreme(lo, w, h, rx, ry, kInf, [](double a, double b) { return a < b ? a : b; });
   }
+  // Each cell's mean point (patch coordinates) for the plane-relative step,
+  // computed once rather than once per patch that holds the cell.
+  std::vector<Eigen::Vector3d> means(planes.empty() ? 0 : cells, Eigen::Vector3d::Zero());
+  if (!planes.empty())
+    for (int jy = 0; jy < h; ++jy)
+      for (int jx = 0; jx < w; ++jx) {
+        const CellMoments& cj = m.moments[m.index(jx, jy)];
+        if (cj.n == 0) continue;
+        means[m.index(jx, jy)] = Eigen::Vector3d(cj.sx / cj.n + offsetX(jx),
+                                                 cj.sy / cj.n + offsetY(jy), cj.sz / cj.n - zref);
+      }
   const double hgt = p.obst_height;
   const double f = p.roughness_fraction;
   for (int iy = 0; iy < h; ++iy) {
@@ -336,11 +347,9 @@ CellAnalysis analyseTraversability(const GestaltParams& p, MapState& m, GestaltW
           double lo = kInf, hi = -kInf;
           for (int jy = iy - ry; jy <= iy + ry; ++jy)
             for (int jx = ix - rx; jx <= ix + rx; ++jx) {
-              const CellMoments& cj = m.moments[m.index(jx, jy)];
-              if (cj.n == 0) continue;
-              const Eigen::Vector3d mean(cj.sx / cj.n + offsetX(jx), cj.sy / cj.n + offsetY(jy),
-                                         cj.sz / cj.n - zref);
-              const double d = sgn * pl.normal.dot(mean - pl.centroid) / nz;
+              const std::size_t j = m.index(jx, jy);
+              if (m.moments[j].n == 0) continue;
+              const double d = sgn * pl.normal.dot(means[j] - pl.centroid) / nz;
               lo = std::min(lo, d);
               hi = std::max(hi, d);
             }
