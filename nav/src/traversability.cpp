@@ -213,9 +213,35 @@ CellAnalysis analyseTraversability(const GestaltParams& p, MapState& m, GestaltW
     if (c.n > 0) out.elevation[i] = static_cast<float>(c.sz / c.n);
   }
   std::vector<std::uint8_t> status(cells, kEdge);
-  // The plane of each valid cell's patch (patch coordinates), for the step
-  // test relative to it.
-  std::vector<Plane> planes(p.step_from_plane && p.testEnabled(HazardTest::kStep) ? cells : 0);
+  const bool step_on = p.testEnabled(HazardTest::kStep);
+  const double hgt = p.obst_height;
+  // Step: the range of the patch's cell mean heights (sliding extremes).
+  std::vector<double> zmax, zmin;
+  if (step_on) {
+    std::vector<double> hi(cells), lo(cells);
+    for (std::size_t i = 0; i < cells; ++i) {
+      const CellMoments& c = m.moments[i];
+      hi[i] = c.n > 0 ? c.sz / c.n : -kInf;
+      lo[i] = c.n > 0 ? c.sz / c.n : kInf;
+    }
+    zmax = windowExtreme(hi, w, h, rx, ry, -kInf, [](double a, double b) { return a > b ? a : b; });
+    zmin = windowExtreme(lo, w, h, rx, ry, kInf, [](double a, double b) { return a < b ? a : b; });
+  }
+  // With step-from-plane: each cell's mean point (patch coordinates),
+  // computed once, and for each valid cell whose raw range could be a
+  // hazard, the range of those means above its patch plane (found while the
+  // plane is at hand).
+  const bool plane_step_on = step_on && p.step_from_plane;
+  std::vector<Eigen::Vector3d> means(plane_step_on ? cells : 0, Eigen::Vector3d::Zero());
+  std::vector<double> plane_step(plane_step_on ? cells : 0, kInf);
+  if (plane_step_on)
+    for (int jy = 0; jy < h; ++jy)
+      for (int jx = 0; jx < w; ++jx) {
+        const CellMoments& cj = m.moments[m.index(jx, jy)];
+        if (cj.n == 0) continue;
+        means[m.index(jx, jy)] = Eigen::Vector3d(cj.sx / cj.n + offsetX(jx),
+                                                 cj.sy / cj.n + offsetY(jy), cj.sz / cj.n - zref);
+      }
   std::vector<int> removed(static_cast<std::size_t>(p.outliers_per_cell));
   for (int iy = ry; iy < h - ry; ++iy) {
     while (built < iy + ry + 1) buildRow(++built);
@@ -284,7 +310,24 @@ CellAnalysis analyseTraversability(const GestaltParams& p, MapState& m, GestaltW
       // Eigen-ratio: the normal must be well defined (λ_mid ≥ ratio·λ_min).
       if (!(plane.lambda1 > 1e-12 && plane.lambda1 >= p.eigen_ratio * plane.lambda0)) continue;
       status[i] = kValid;
-      if (!planes.empty()) planes[i] = plane;
+      if (plane_step_on && zmax[i] - zmin[i] >= hgt / 3.0) {
+        // The step relative to the patch plane: the range of the cells'
+        // mean heights above it (vertically), so that a slope or a gentle
+        // undulation across the patch is not a step. Only needed where the
+        // raw range could be a hazard: e = min(raw, plane).
+        const double nz = std::max(std::abs(plane.normal.z()), 0.5);
+        const double sgn = plane.normal.z() < 0 ? -1.0 : 1.0;
+        double lo = kInf, hi = -kInf;
+        for (int jy = iy - ry; jy <= iy + ry; ++jy)
+          for (int jx = ix - rx; jx <= ix + rx; ++jx) {
+            const std::size_t j = m.index(jx, jy);
+            if (m.moments[j].n == 0) continue;
+            const double d = sgn * plane.normal.dot(means[j] - plane.centroid) / nz;
+            lo = std::min(lo, d);
+            hi = std::max(hi, d);
+          }
+        plane_step[i] = hi - lo;
+      }
       out.roughness[i] = static_cast<float>(std::sqrt(std::max(plane.lambda0, 0.0)));
       out.slope[i] = static_cast<float>(std::acos(std::min(1.0, std::abs(plane.normal.z()))));
     }
@@ -294,33 +337,9 @@ CellAnalysis analyseTraversability(const GestaltParams& p, MapState& m, GestaltW
   // ---- Traversability analysis --------------------------------------------
   for (std::size_t i = 0; i < cells; ++i) m.unknown[i] = status[i] == kValid ? 0 : 1;
 
-  const bool step_on = p.testEnabled(HazardTest::kStep);
   const bool rough_on = p.testEnabled(HazardTest::kRough);
   const bool pitch_on = p.testEnabled(HazardTest::kPitch);
   const bool border_on = p.testEnabled(HazardTest::kBorder);
-  std::vector<double> zmax, zmin;
-  if (step_on) {
-    std::vector<double> hi(cells), lo(cells);
-    for (std::size_t i = 0; i < cells; ++i) {
-      const CellMoments& c = m.moments[i];
-      hi[i] = c.n > 0 ? c.sz / c.n : -kInf;
-      lo[i] = c.n > 0 ? c.sz / c.n : kInf;
-    }
-    zmax = windowExtreme(hi, w, h, rx, ry, -kInf, [](double a, double b) { return a > b ? a : b; });
-    zmin = windowExtreme(lo, w, h, rx, ry, kInf, [](double a, double b) { return a < b ? a : b; });
-  }
-  // Each cell's mean point (patch coordinates) for the plane-relative step,
-  // computed once rather than once per patch that holds the cell.
-  std::vector<Eigen::Vector3d> means(planes.empty() ? 0 : cells, Eigen::Vector3d::Zero());
-  if (!planes.empty())
-    for (int jy = 0; jy < h; ++jy)
-      for (int jx = 0; jx < w; ++jx) {
-        const CellMoments& cj = m.moments[m.index(jx, jy)];
-        if (cj.n == 0) continue;
-        means[m.index(jx, jy)] = Eigen::Vector3d(cj.sx / cj.n + offsetX(jx),
-                                                 cj.sy / cj.n + offsetY(jy), cj.sz / cj.n - zref);
-      }
-  const double hgt = p.obst_height;
   const double f = p.roughness_fraction;
   for (int iy = 0; iy < h; ++iy) {
     for (int ix = 0; ix < w; ++ix) {
@@ -336,25 +355,7 @@ CellAnalysis analyseTraversability(const GestaltParams& p, MapState& m, GestaltW
       if (step_on) {
         work.step_cells_compared += static_cast<std::uint64_t>(patch);
         double e = zmax[i] - zmin[i];
-        if (!planes.empty() && e >= hgt / 3.0) {
-          // The step relative to the patch plane: the range of the cells'
-          // mean heights above it (vertically), so that a slope or a
-          // gentle undulation across the patch is not a step. Only needed
-          // where the raw range could be a hazard: e = min(raw, plane).
-          const Plane& pl = planes[i];
-          const double nz = std::max(std::abs(pl.normal.z()), 0.5);
-          const double sgn = pl.normal.z() < 0 ? -1.0 : 1.0;
-          double lo = kInf, hi = -kInf;
-          for (int jy = iy - ry; jy <= iy + ry; ++jy)
-            for (int jx = ix - rx; jx <= ix + rx; ++jx) {
-              const std::size_t j = m.index(jx, jy);
-              if (m.moments[j].n == 0) continue;
-              const double d = sgn * pl.normal.dot(means[j] - pl.centroid) / nz;
-              lo = std::min(lo, d);
-              hi = std::max(hi, d);
-            }
-          e = std::min(e, hi - lo);
-        }
+        if (plane_step_on && e >= hgt / 3.0) e = std::min(e, plane_step[i]);
         out.step[i] = static_cast<float>(e);
         if (e >= hgt / 3.0)
           verdict.consider(e >= hgt ? p.step_obst[0] : byteOf(127.0 * (1.0 - e / hgt)),
