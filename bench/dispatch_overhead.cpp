@@ -665,8 +665,18 @@ int run(const Options& opt) {
   const double mib_per_s = 2.0 / (mib_ms * 1e-3);
   std::vector<double> mibps;
   for (const double m : s.at("mib_ms")) mibps.push_back(2.0 / (m * 1e-3));
-  const std::size_t mib_sent = coproc::kHeaderSize + 2 + 8 + mib_body.bytes().size();
-  const std::size_t mib_received = coproc::kHeaderSize + 2 + 1 + 4 + 8 + mib.size();
+  // Frame sizes on the wire, from the protocol's own encoders (the echo
+  // comes back as the payload itself, checked above).
+  const auto echo_kind = static_cast<std::uint16_t>(JobKind::kEcho);
+  const std::size_t mib_sent =
+      coproc::encodeFrame({coproc::MessageType::kJob, 1,
+                           coproc::encode(coproc::JobMessage{echo_kind, mib_body.bytes()})})
+          .size();
+  const std::size_t mib_received =
+      coproc::encodeFrame(
+          {coproc::MessageType::kResult, 1,
+           coproc::encode(coproc::ResultMessage{echo_kind, coproc::JobStatus::kOk, "", mib})})
+          .size();
   const std::array<const char*, 2> case_names = {"nav_cycle", "nav_cycle_full_res"};
 
   if (json) {

@@ -257,20 +257,20 @@ void voteArcs(const GestaltParams& p, const MapState& map, const vision::Pose& e
   // would win whenever the arcs' terrain is merely mediocre, and the next
   // step would turn back toward the goal.) If nothing is allowed, the
   // selection runs over every vote and the result is not safe.
-  std::vector<std::uint8_t> allowed(na, 0);
-  bool any_arc = false, any_turn = false;
-  for (std::size_t a = 0; a < na; ++a) {
-    if (out.vetoed[a]) continue;
-    (arcs[a].kind == ArcKind::kPointTurn ? any_turn : any_arc) = true;
-  }
+  bool any_arc = false;
   for (std::size_t a = 0; a < na; ++a)
-    allowed[a] = !out.vetoed[a] && (arcs[a].kind == ArcKind::kPointTurn ? !any_arc : true);
+    any_arc |= !out.vetoed[a] && arcs[a].kind != ArcKind::kPointTurn;
+  auto allowed = [&](std::size_t a) {
+    return !out.vetoed[a] && (!any_arc || arcs[a].kind != ArcKind::kPointTurn);
+  };
+  bool any_allowed = false;
+  for (std::size_t a = 0; a < na; ++a) any_allowed |= allowed(a);
   std::vector<std::uint8_t> candidates = out.merged.goodness;
-  if (any_arc || any_turn) {
+  if (any_allowed) {
     // Excluded arcs get 0; allowed ones keep their vote (at least 1, so an
     // excluded arc never ties with an allowed one).
     for (std::size_t a = 0; a < na; ++a)
-      candidates[a] = allowed[a] ? std::max<std::uint8_t>(candidates[a], 1) : 0;
+      candidates[a] = allowed(a) ? std::max<std::uint8_t>(candidates[a], 1) : 0;
   }
   out.chosen = static_cast<std::uint32_t>(selectArc(candidates, arcs));
   const Arc& c = arcs[out.chosen];

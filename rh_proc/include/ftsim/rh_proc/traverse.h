@@ -7,9 +7,10 @@
 //     pair's points as well)
 //   → the chosen arc, driven one step with slip (world) → next cycle
 //
-// until the true position is within the goal tolerance, the rover enters a
-// hazard (ground truth), GESTALT finds no safe arc, or the cycle budget runs
-// out.
+// until the true position is within the goal tolerance, the odometry
+// estimate says it is (the rover stops there: arrived-off-goal), the rover
+// enters a hazard (ground truth), GESTALT finds no safe arc, or the cycle
+// budget runs out.
 //
 // In front of GESTALT the master filters the range points as a real rover's
 // navigation software would: points over the rover's own footprint (its
