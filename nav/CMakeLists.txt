@@ -5,6 +5,7 @@ ftsim_library(nav
   SOURCES
     src/gestalt_params.cpp
     src/map_state.cpp
+    src/point_binning.cpp
     src/traversability.cpp
     src/arcs.cpp
     src/gestalt.cpp

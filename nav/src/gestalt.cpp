@@ -2,7 +2,6 @@
 #include "ftsim/nav/gestalt.h"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <string>
 
@@ -81,18 +80,18 @@ GestaltOutput step(const GestaltParams& p, MapState map, std::span<const Eigen::
   detail::recentreMap(p, map, est.x, est.y, work);
   timer.lap(GestaltStage::kInit);
 
-  // Points to the map frame and into the grid, a chunk at a time (the
-  // chunk stays in L1 cache; each half is timed as its own stage).
+  // Points to the map frame and into their cells, then into the grid, a
+  // chunk at a time (the chunk stays in cache; each half is timed as its
+  // own stage).
   {
     const detail::MapFrame frame(map, est);
     std::vector<std::uint8_t> touched(map.cellCount(), 0);
-    constexpr std::size_t kChunk = 2048;
-    std::array<detail::MapPoint, kChunk> chunk;
-    for (std::size_t at = 0; at < points.size(); at += kChunk) {
-      const std::size_t n = std::min(kChunk, points.size() - at);
-      frame.transform(points.subspan(at, n), chunk.data());
+    detail::PointBins bins;
+    for (std::size_t at = 0; at < points.size(); at += detail::kPointChunk) {
+      const std::size_t n = std::min(detail::kPointChunk, points.size() - at);
+      frame.bin(points.subspan(at, n), bins);
       timer.lap(GestaltStage::kXyzMap);
-      detail::accumulatePoints(map, {chunk.data(), n}, est.z, touched, work);
+      detail::accumulatePoints(map, bins, touched, work);
       timer.lap(GestaltStage::kAddToGrid);
     }
     work.xyz_points += points.size();

@@ -59,33 +59,54 @@ class StageTimer {
 void recentreMap(const GestaltParams& p, MapState& map, double rover_x, double rover_y,
                  GestaltWorkCounts& work);
 
-/// A range point in the map frame: x, y relative to the map's lower-left
-/// corner, z relative to the rover's height [m]. Single precision, as the
-/// seed's "float range XYZ map" (sub-micrometre over a grid of up to 4096
-/// cells, and half the memory traffic of doubles). Left uninitialised on
-/// construction: a buffer is always filled completely before it is read.
-struct MapPoint {
-  float x, y, z;
-  MapPoint() {}  // NOLINT: deliberately no zero-fill
-  MapPoint(float x_, float y_, float z_) : x(x_), y(y_), z(z_) {}
+/// Points handled per binning / accumulation call (the buffers stay in
+/// L1/L2 cache; each chunk's two halves are timed as their own stages).
+inline constexpr std::size_t kPointChunk = 1024;
+
+/// Cell index of a point off the map or not finite.
+inline constexpr std::int32_t kOffGrid = -1;
+
+/// One chunk of range points in the map frame, binned into cells: each
+/// point's row-major cell index (or kOffGrid) and its offsets from that
+/// cell's centre, z being the world height (map-frame z + rover z) [m].
+/// Left uninitialised on construction: only the first `size` entries are
+/// ever written and read.
+struct PointBins {
+  std::size_t size = 0;
+  std::int32_t cell[kPointChunk];
+  double x[kPointChunk], y[kPointChunk], z[kPointChunk];
 };
 
 /// Stage 2: rover-frame points to the map frame (of the map as it is when
-/// constructed).
+/// constructed) in single precision — the seed's "float range XYZ map" —
+/// and into their cells.
 class MapFrame {
  public:
   MapFrame(const MapState& map, const vision::Pose& estimate);
-  void transform(std::span<const Eigen::Vector3f> points, MapPoint* out) const;
+  /// Bins up to kPointChunk points with the fastest kernel this build has
+  /// (SSE2 on x86-64; otherwise the scalar reference).
+  void bin(std::span<const Eigen::Vector3f> points, PointBins& out) const;
+  /// The plain scalar reference.
+  void binScalar(std::span<const Eigen::Vector3f> points, PointBins& out) const;
+  /// Whether this build has a vector kernel, and that kernel (bit-identical
+  /// to binScalar: the same float operations in the same order).
+  static bool hasVectorKernel();
+  void binVector(std::span<const Eigen::Vector3f> points, PointBins& out) const;
 
  private:
-  double r_[9];
-  double tx_, ty_;
+  void binOne(const Eigen::Vector3f& p, std::size_t k, PointBins& out) const;
+
+  float r_[9];
+  float tx_, ty_;
+  double rover_z_;
+  int w_, h_;
+  float xstep_, ystep_, inv_x_, inv_y_;
 };
 
-/// Stage 3a: accumulates points (world height = z + rover_z) into their
-/// cells, marking each cell that received one in `touched`.
-void accumulatePoints(MapState& map, std::span<const MapPoint> points, double rover_z,
-                      std::vector<std::uint8_t>& touched, GestaltWorkCounts& work);
+/// Stage 3a: accumulates binned points into their cells, marking each cell
+/// that received one in `touched`.
+void accumulatePoints(MapState& map, const PointBins& points, std::vector<std::uint8_t>& touched,
+                      GestaltWorkCounts& work);
 
 /// Stage 3b: ages the cells with data — idle reset where touched, else one
 /// cycle more — and zeroes those idle for max-idles cycles.

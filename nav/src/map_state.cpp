@@ -150,55 +150,25 @@ void recentreMap(const GestaltParams& p, MapState& m, double rx, double ry,
   }
 }
 
-MapFrame::MapFrame(const MapState& m, const vision::Pose& estimate) {
-  const vision::Mat3 r = estimate.rotation();
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) r_[3 * i + j] = r(i, j);
-  tx_ = estimate.x - (m.x0 + static_cast<double>(m.origin_ix) * m.xstep);
-  ty_ = estimate.y - (m.y0 + static_cast<double>(m.origin_iy) * m.ystep);
-}
-
-void MapFrame::transform(std::span<const Eigen::Vector3f> points, MapPoint* out) const {
-  const double r00 = r_[0], r01 = r_[1], r02 = r_[2];
-  const double r10 = r_[3], r11 = r_[4], r12 = r_[5];
-  const double r20 = r_[6], r21 = r_[7], r22 = r_[8];
-  for (std::size_t k = 0; k < points.size(); ++k) {
-    const double px = points[k].x(), py = points[k].y(), pz = points[k].z();
-    out[k] = MapPoint(static_cast<float>(r00 * px + r01 * py + r02 * pz + tx_),
-                      static_cast<float>(r10 * px + r11 * py + r12 * pz + ty_),
-                      static_cast<float>(r20 * px + r21 * py + r22 * pz));
-  }
-}
-
-void accumulatePoints(MapState& m, std::span<const MapPoint> points, double rover_z,
-                      std::vector<std::uint8_t>& touched, GestaltWorkCounts& work) {
-  const int w = m.xelts, h = m.yelts;
-  const double inv_x = 1.0 / m.xstep, inv_y = 1.0 / m.ystep;
-  const MapPoint* q = points.data();
-  const MapPoint* const end = q + points.size();
+void accumulatePoints(MapState& m, const PointBins& points, std::vector<std::uint8_t>& touched,
+                      GestaltWorkCounts& work) {
+  const std::size_t n_pts = points.size;
+  const std::int32_t* const cell = points.cell;
+  const double *const ox = points.x, *const oy = points.y, *const oz = points.z;
+  // Successive points of a range image mostly fall in the same cell, so
+  // each run of them is summed in registers (no store-to-load chain through
+  // the cell) and then added to the cell.
   std::uint64_t added = 0;
-  while (q < end) {
-    // Classify one point; off the map (or not finite) it is dropped. NaN
-    // fails every comparison, and a non-finite input coordinate makes x or
-    // y non-finite (the rotation mixes every coordinate into both).
-    const double fx = q->x * inv_x, fy = q->y * inv_y;
-    if (!(fx >= 0 && fy >= 0 && fx < w && fy < h && std::isfinite(q->z))) {
-      ++q;
+  std::size_t k = 0;
+  while (k < n_pts) {
+    const std::int32_t i = cell[k];
+    if (i == kOffGrid) {
+      ++k;
       continue;
     }
-    const int ix = std::min(static_cast<int>(fx), w - 1);
-    const int iy = std::min(static_cast<int>(fy), h - 1);
-    // Successive points of a range image mostly fall in the same cell: sum
-    // the run of them in registers (no store-to-load chain through the
-    // cell), then add the run to the cell.
-    const double lo_x = ix, hi_x = ix + 1.0, lo_y = iy, hi_y = iy + 1.0;
-    const double cx = (ix + 0.5) * m.xstep, cy = (iy + 0.5) * m.ystep;
     double n = 0, sx = 0, sy = 0, sz = 0, sxx = 0, syy = 0, szz = 0, sxy = 0, sxz = 0, syz = 0;
-    for (; q < end; ++q) {
-      const double px = q->x, py = q->y;
-      const double gx = px * inv_x, gy = py * inv_y;
-      if (!(gx >= lo_x && gx < hi_x && gy >= lo_y && gy < hi_y && std::isfinite(q->z))) break;
-      const double x = px - cx, y = py - cy, z = q->z + rover_z;
+    for (; k < n_pts && cell[k] == i; ++k) {
+      const double x = ox[k], y = oy[k], z = oz[k];
       n += 1;
       sx += x;
       sy += y;
@@ -210,12 +180,7 @@ void accumulatePoints(MapState& m, std::span<const MapPoint> points, double rove
       sxz += x * z;
       syz += y * z;
     }
-    if (n == 0) {  // cannot happen (the point classified above passes); never loop forever
-      ++q;
-      continue;
-    }
-    const std::size_t i = m.index(ix, iy);
-    CellMoments& c = m.moments[i];
+    CellMoments& c = m.moments[static_cast<std::size_t>(i)];
     c.n += n;
     c.sx += sx;
     c.sy += sy;
@@ -226,11 +191,11 @@ void accumulatePoints(MapState& m, std::span<const MapPoint> points, double rove
     c.sxy += sxy;
     c.sxz += sxz;
     c.syz += syz;
-    touched[i] = 1;
+    touched[static_cast<std::size_t>(i)] = 1;
     added += static_cast<std::uint64_t>(n);
   }
   work.points_added += added;
-  work.points_off_grid += points.size() - added;
+  work.points_off_grid += n_pts - added;
 }
 
 void ageCells(const GestaltParams& p, MapState& m, const std::vector<std::uint8_t>& touched,

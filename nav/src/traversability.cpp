@@ -102,15 +102,23 @@ void vanHerk(int m, int w, int width, Row row, Out out, int n_out, std::vector<d
   }
 }
 
+// Working buffers of windowExtreme.
+struct WindowBuffers {
+  std::vector<double> rows, line, pad_row, g, hb;
+};
+
 // The (2rx+1)×(2ry+1) window extreme of a w×h grid (cells outside count as
-// `pad`).
+// `pad`) into `out`.
 template <class Op>
-std::vector<double> windowExtreme(const std::vector<double>& in, int w, int h, int rx, int ry,
-                                  double pad, Op op) {
-  std::vector<double> rows(in.size()), out(in.size()), g, hb;
+void windowExtreme(const std::vector<double>& in, int w, int h, int rx, int ry, double pad, Op op,
+                   WindowBuffers& buf, std::vector<double>& out) {
+  std::vector<double>& rows = buf.rows;
+  rows.resize(in.size());
+  out.resize(in.size());
   // Along x, row by row: the window is short (2rx+1 cells), so a direct
   // running extreme over shifted copies of the padded row vectorises best.
-  std::vector<double> line(static_cast<std::size_t>(w + 2 * rx), pad);
+  std::vector<double>& line = buf.line;
+  line.assign(static_cast<std::size_t>(w + 2 * rx), pad);
   for (int iy = 0; iy < h; ++iy) {
     std::copy_n(in.data() + static_cast<std::ptrdiff_t>(iy) * w, w, line.data() + rx);
     double* dst = rows.data() + static_cast<std::ptrdiff_t>(iy) * w;
@@ -121,15 +129,15 @@ std::vector<double> windowExtreme(const std::vector<double>& in, int w, int h, i
     }
   }
   // Along y, all columns at once (elements are whole rows).
-  const std::vector<double> pad_row(static_cast<std::size_t>(w), pad);
+  std::vector<double>& pad_row = buf.pad_row;
+  pad_row.assign(static_cast<std::size_t>(w), pad);
   vanHerk(
       h + 2 * ry, 2 * ry + 1, w,
       [&](int j) {
         return (j >= ry && j < ry + h) ? rows.data() + static_cast<std::ptrdiff_t>(j - ry) * w
                                        : pad_row.data();
       },
-      [&](int i) { return out.data() + static_cast<std::ptrdiff_t>(i) * w; }, h, g, hb, op);
-  return out;
+      [&](int i) { return out.data() + static_cast<std::ptrdiff_t>(i) * w; }, h, buf.g, buf.hb, op);
 }
 
 int byteOf(double v) { return static_cast<int>(std::lround(std::clamp(v, 0.0, 255.0))); }
@@ -146,6 +154,22 @@ struct Verdict {
 
 enum CellStatus : std::uint8_t { kEdge, kNoData, kTooLittle, kValid };
 
+// Working buffers of one analysis, kept per thread between calls: fresh,
+// they would be about 1 MB per call at 10 cm cells, which the allocator
+// takes from the OS and gives back as zeroed pages (a tenth of a step).
+struct Scratch {
+  std::vector<double> sat, hi, lo, zmax, zmin, plane_step;
+  std::vector<Eigen::Vector3d> means;
+  std::vector<std::uint8_t> status;
+  std::vector<int> removed;
+  WindowBuffers window;
+};
+
+Scratch& scratch() {
+  thread_local Scratch s;
+  return s;
+}
+
 }  // namespace
 
 CellAnalysis analyseTraversability(const GestaltParams& p, MapState& m, GestaltWorkCounts* work_out,
@@ -160,6 +184,7 @@ CellAnalysis analyseTraversability(const GestaltParams& p, MapState& m, GestaltW
   const int patch = pw * ph;
   const double xs = m.xstep, ys = m.ystep;
 
+  Scratch& tmp = scratch();
   CellAnalysis out;
   out.elevation.assign(cells, kNaN);
   out.step.assign(cells, kNaN);
@@ -180,7 +205,8 @@ CellAnalysis analyseTraversability(const GestaltParams& p, MapState& m, GestaltW
   // needs: row k holds the sums over cell rows [0, k) and columns [0, x).
   const int sw = w + 1;
   const int ring = 2 * ry + 2;
-  std::vector<double> sat(static_cast<std::size_t>(ring) * sw * kChannels, 0.0);
+  std::vector<double>& sat = tmp.sat;
+  sat.assign(static_cast<std::size_t>(ring) * sw * kChannels, 0.0);
   auto satRow = [&](int k) {
     return sat.data() + static_cast<std::size_t>(k % ring) * sw * kChannels;
   };
@@ -212,28 +238,38 @@ CellAnalysis analyseTraversability(const GestaltParams& p, MapState& m, GestaltW
     const CellMoments& c = m.moments[i];
     if (c.n > 0) out.elevation[i] = static_cast<float>(c.sz / c.n);
   }
-  std::vector<std::uint8_t> status(cells, kEdge);
+  std::vector<std::uint8_t>& status = tmp.status;
+  status.assign(cells, kEdge);
   const bool step_on = p.testEnabled(HazardTest::kStep);
   const double hgt = p.obst_height;
   // Step: the range of the patch's cell mean heights (sliding extremes).
-  std::vector<double> zmax, zmin;
+  std::vector<double>& zmax = tmp.zmax;
+  std::vector<double>& zmin = tmp.zmin;
   if (step_on) {
-    std::vector<double> hi(cells), lo(cells);
+    std::vector<double>& hi = tmp.hi;
+    std::vector<double>& lo = tmp.lo;
+    hi.resize(cells);
+    lo.resize(cells);
     for (std::size_t i = 0; i < cells; ++i) {
       const CellMoments& c = m.moments[i];
       hi[i] = c.n > 0 ? c.sz / c.n : -kInf;
       lo[i] = c.n > 0 ? c.sz / c.n : kInf;
     }
-    zmax = windowExtreme(hi, w, h, rx, ry, -kInf, [](double a, double b) { return a > b ? a : b; });
-    zmin = windowExtreme(lo, w, h, rx, ry, kInf, [](double a, double b) { return a < b ? a : b; });
+    windowExtreme(
+        hi, w, h, rx, ry, -kInf, [](double a, double b) { return a > b ? a : b; }, tmp.window,
+        zmax);
+    windowExtreme(
+        lo, w, h, rx, ry, kInf, [](double a, double b) { return a < b ? a : b; }, tmp.window, zmin);
   }
   // With step-from-plane: each cell's mean point (patch coordinates),
   // computed once, and for each valid cell whose raw range could be a
   // hazard, the range of those means above its patch plane (found while the
   // plane is at hand).
   const bool plane_step_on = step_on && p.step_from_plane;
-  std::vector<Eigen::Vector3d> means(plane_step_on ? cells : 0, Eigen::Vector3d::Zero());
-  std::vector<double> plane_step(plane_step_on ? cells : 0, kInf);
+  std::vector<Eigen::Vector3d>& means = tmp.means;
+  std::vector<double>& plane_step = tmp.plane_step;
+  means.assign(plane_step_on ? cells : 0, Eigen::Vector3d::Zero());
+  plane_step.assign(plane_step_on ? cells : 0, kInf);
   if (plane_step_on)
     for (int jy = 0; jy < h; ++jy)
       for (int jx = 0; jx < w; ++jx) {
@@ -242,7 +278,8 @@ CellAnalysis analyseTraversability(const GestaltParams& p, MapState& m, GestaltW
         means[m.index(jx, jy)] = Eigen::Vector3d(cj.sx / cj.n + offsetX(jx),
                                                  cj.sy / cj.n + offsetY(jy), cj.sz / cj.n - zref);
       }
-  std::vector<int> removed(static_cast<std::size_t>(p.outliers_per_cell));
+  std::vector<int>& removed = tmp.removed;
+  removed.assign(static_cast<std::size_t>(p.outliers_per_cell), 0);
   for (int iy = ry; iy < h - ry; ++iy) {
     while (built < iy + ry + 1) buildRow(++built);
     const double* top = satRow(iy + ry + 1);
