@@ -158,8 +158,7 @@ enum CellStatus : std::uint8_t { kEdge, kNoData, kTooLittle, kValid };
 // they would be about 1 MB per call at 10 cm cells, which the allocator
 // takes from the OS and gives back as zeroed pages (a tenth of a step).
 struct Scratch {
-  std::vector<double> sat, hi, lo, zmax, zmin, plane_step;
-  std::vector<Eigen::Vector3d> means;
+  std::vector<double> sat, hi, lo, zmax, zmin, plane_step, mean_x, mean_y, mean_z;
   std::vector<std::uint8_t> status;
   std::vector<int> removed;
   WindowBuffers window;
@@ -261,23 +260,28 @@ CellAnalysis analyseTraversability(const GestaltParams& p, MapState& m, GestaltW
     windowExtreme(
         lo, w, h, rx, ry, kInf, [](double a, double b) { return a < b ? a : b; }, tmp.window, zmin);
   }
-  // With step-from-plane: each cell's mean point (patch coordinates),
+  // With step-from-plane: each cell's mean point (patch coordinates; NaN
+  // for an empty cell, which every comparison below then passes over),
   // computed once, and for each valid cell whose raw range could be a
   // hazard, the range of those means above its patch plane (found while the
   // plane is at hand).
   const bool plane_step_on = step_on && p.step_from_plane;
-  std::vector<Eigen::Vector3d>& means = tmp.means;
   std::vector<double>& plane_step = tmp.plane_step;
-  means.assign(plane_step_on ? cells : 0, Eigen::Vector3d::Zero());
+  std::vector<double>&mean_x = tmp.mean_x, &mean_y = tmp.mean_y, &mean_z = tmp.mean_z;
   plane_step.assign(plane_step_on ? cells : 0, kInf);
-  if (plane_step_on)
+  if (plane_step_on) {
+    for (std::vector<double>* v : {&mean_x, &mean_y, &mean_z})
+      v->assign(cells, std::numeric_limits<double>::quiet_NaN());
     for (int jy = 0; jy < h; ++jy)
       for (int jx = 0; jx < w; ++jx) {
-        const CellMoments& cj = m.moments[m.index(jx, jy)];
+        const std::size_t j = m.index(jx, jy);
+        const CellMoments& cj = m.moments[j];
         if (cj.n == 0) continue;
-        means[m.index(jx, jy)] = Eigen::Vector3d(cj.sx / cj.n + offsetX(jx),
-                                                 cj.sy / cj.n + offsetY(jy), cj.sz / cj.n - zref);
+        mean_x[j] = cj.sx / cj.n + offsetX(jx);
+        mean_y[j] = cj.sy / cj.n + offsetY(jy);
+        mean_z[j] = cj.sz / cj.n - zref;
       }
+  }
   std::vector<int>& removed = tmp.removed;
   removed.assign(static_cast<std::size_t>(p.outliers_per_cell), 0);
   for (int iy = ry; iy < h - ry; ++iy) {
@@ -351,19 +355,21 @@ CellAnalysis analyseTraversability(const GestaltParams& p, MapState& m, GestaltW
         // The step relative to the patch plane: the range of the cells'
         // mean heights above it (vertically), so that a slope or a gentle
         // undulation across the patch is not a step. Only needed where the
-        // raw range could be a hazard: e = min(raw, plane).
-        const double nz = std::max(std::abs(plane.normal.z()), 0.5);
-        const double sgn = plane.normal.z() < 0 ? -1.0 : 1.0;
+        // raw range could be a hazard: e = min(raw, plane). A mean's height
+        // above the plane is n·(mean − centroid) / |n_z|: the range is that
+        // of n·mean, over |n_z| (floored at 0.5, a 60° plane).
+        const double nx = plane.normal.x(), ny = plane.normal.y(), nz = plane.normal.z();
         double lo = kInf, hi = -kInf;
-        for (int jy = iy - ry; jy <= iy + ry; ++jy)
-          for (int jx = ix - rx; jx <= ix + rx; ++jx) {
-            const std::size_t j = m.index(jx, jy);
-            if (m.moments[j].n == 0) continue;
-            const double d = sgn * plane.normal.dot(means[j] - plane.centroid) / nz;
-            lo = std::min(lo, d);
-            hi = std::max(hi, d);
+        for (int jy = iy - ry; jy <= iy + ry; ++jy) {
+          const std::size_t j0 = m.index(ix - rx, jy);
+          const double *const ax = &mean_x[j0], *const ay = &mean_y[j0], *const az = &mean_z[j0];
+          for (int k = 0; k < pw; ++k) {
+            const double d = nx * ax[k] + ny * ay[k] + nz * az[k];
+            lo = d < lo ? d : lo;  // NaN (an empty cell) never replaces
+            hi = d > hi ? d : hi;
           }
-        plane_step[i] = hi - lo;
+        }
+        plane_step[i] = (hi - lo) / std::max(std::abs(nz), 0.5);
       }
       out.roughness[i] = static_cast<float>(std::sqrt(std::max(plane.lambda0, 0.0)));
       out.slope[i] = static_cast<float>(std::acos(std::min(1.0, std::abs(plane.normal.z()))));
