@@ -25,3 +25,8 @@ throughput:
     - {name: dmr-spatial-2xpentium3, policy: dmr-spatial, master: rad750-133, coprocessors: [pentium3-500, pentium3-500]}
     - {name: dmr-spatial-2xg4-7455-spacewire, policy: dmr-spatial, master: rad750-133,
        coprocessors: [g4-7455-1000, g4-7455-1000], bus: spacewire-100}
+    # A co-processor on another host (`ftsim-coproc --listen tcp://0.0.0.0:7400
+    # --token-file hil.token --processor g4-7400-500` there) takes a slot:
+    # - {name: dmr-spatial-hil, policy: dmr-spatial, master: rad750-133,
+    #    coprocessors: [g4-7400-500, g4-7400-500],
+    #    workers: [local, tcp://coproc-host:7400], token-file: hil.token}

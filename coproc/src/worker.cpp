@@ -8,6 +8,8 @@
 #include <opencv2/core/utility.hpp>
 #include <thread>
 
+#include "ftsim/base/errors.h"
+#include "ftsim/base/file_io.h"
 #include "ftsim/coproc/channel.h"
 #include "ftsim/coproc/jobs.h"
 
@@ -231,6 +233,25 @@ class TcpServer {
 };
 
 }  // namespace
+
+std::optional<TcpEndpoint> parseTcpEndpoint(const std::string& text) {
+  const auto colon = text.rfind(':');
+  if (text.rfind("tcp://", 0) != 0 || colon == std::string::npos || colon <= 6) return std::nullopt;
+  const std::string port = text.substr(colon + 1);
+  if (port.empty() || port.size() > 5 || port.find_first_not_of("0123456789") != std::string::npos)
+    return std::nullopt;
+  const long n = std::stol(port);
+  if (n > 65535) return std::nullopt;
+  return TcpEndpoint{text.substr(6, colon - 6), static_cast<std::uint16_t>(n)};
+}
+
+std::string readTokenFile(const std::string& path) {
+  std::string token = readFile(path);
+  while (!token.empty() && (token.back() == '\n' || token.back() == '\r')) token.pop_back();
+  if (token.empty())
+    throw InputError("token file " + path + " is empty; expected the shared token");
+  return token;
+}
 
 int runWorker(const WorkerOptions& opt) {
   // 0: OpenCV's default (a thread per core); N: N threads (1 runs loops inline).

@@ -108,25 +108,17 @@ int main(int argc, char** argv) {
     opt.unix_path = c.substr(5);
   } else {
     const std::string l = vm["listen"].as<std::string>();
-    const auto colon = l.rfind(':');
-    if (l.rfind("tcp://", 0) != 0 || colon == std::string::npos || colon < 6)
-      usage("--listen '" + l + "': expected tcp://HOST:PORT");
+    const auto ep = ftsim::coproc::parseTcpEndpoint(l);
+    if (!ep) usage("--listen '" + l + "': expected tcp://HOST:PORT with PORT 0..65535");
     opt.mode = WorkerOptions::Mode::kListenTcp;
-    opt.tcp_host = l.substr(6, colon - 6);
-    char* end = nullptr;
-    const long port = std::strtol(l.c_str() + colon + 1, &end, 10);
-    if (*end != '\0' || port < 0 || port > 65535)
-      usage("--listen '" + l + "': port must be 0..65535");
-    opt.tcp_port = static_cast<std::uint16_t>(port);
+    opt.tcp_host = ep->host;
+    opt.tcp_port = ep->port;
     if (!vm.count("token-file")) usage("--listen needs --token-file FILE");
     try {
-      opt.token = ftsim::readFile(vm["token-file"].as<std::string>());
+      opt.token = ftsim::coproc::readTokenFile(vm["token-file"].as<std::string>());
     } catch (const ftsim::InputError& e) {
-      usage(e.what());
+      usage(std::string("--token-file: ") + e.what());
     }
-    while (!opt.token.empty() && (opt.token.back() == '\n' || opt.token.back() == '\r'))
-      opt.token.pop_back();
-    if (opt.token.empty()) usage("--token-file: the token is empty");
   }
   opt.threads = vm["threads"].as<int>();
   if (opt.threads < 0 || opt.threads > 1024) usage("--threads: expected 0..1024");

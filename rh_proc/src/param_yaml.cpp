@@ -1,5 +1,6 @@
 #include "ftsim/rh_proc/param_yaml.h"
 
+#include <optional>
 #include <sstream>
 
 #include "ftsim/base/file_io.h"
@@ -86,8 +87,21 @@ void YamlDocument::rejectInvalid(const ParamError& err) const {
   n.reset(root_);
   std::stringstream ss(key);
   for (std::string p; n && std::getline(ss, p, '.');) {
+    // A list element is written name[i] (e.g. architectures[1]).
+    std::optional<std::size_t> index;
+    if (const auto open = p.find('['); open != std::string::npos && p.back() == ']') {
+      const std::string digits = p.substr(open + 1, p.size() - open - 2);
+      if (!digits.empty() && digits.find_first_not_of("0123456789") == std::string::npos)
+        index = std::stoul(digits);
+      p.resize(open);
+    }
     YAML::Node child;
     if (n.IsMap()) child.reset(n[p]);
+    if (index) {
+      YAML::Node element;
+      if (child && child.IsSequence() && *index < child.size()) element.reset(child[*index]);
+      child.reset(element);
+    }
     n.reset(child);
   }
   const NodeOrigin o = origins_.origin(key, n ? n : YAML::Node());

@@ -2,10 +2,13 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <map>
 
 #include "ftsim/base/errors.h"
+#include "ftsim/coproc/worker.h"
 #include "ftsim/rh_proc/param_yaml.h"
 
 namespace ftsim::rh_proc {
@@ -18,6 +21,21 @@ ParamCheck ArchitectureParams::validate() const {
     return ParamError{"coprocessors", std::to_string(coprocessors.size()) + " processors",
                       std::to_string(need) + " for policy " +
                           std::string(enumNames(policy)[static_cast<int>(policy)].name)};
+  if (!workers.empty()) {
+    if (workers.size() != coprocessors.size())
+      return ParamError{"workers", std::to_string(workers.size()) + " entries",
+                        "one per co-processor (" + std::to_string(coprocessors.size()) + ")"};
+    bool remote = false;
+    for (const std::string& w : workers) {
+      if (w == "local") continue;
+      const auto ep = coproc::parseTcpEndpoint(w);
+      if (!ep || ep->port == 0)
+        return ParamError{"workers", w, "local or tcp://HOST:PORT with PORT 1..65535"};
+      remote = true;
+    }
+    if (remote && token_file.empty())
+      return ParamError{"token-file", token_file, "the token file of the tcp:// workers"};
+  }
   return checkRange("max-retries", max_retries, 0, 10);
 }
 
@@ -172,11 +190,19 @@ std::vector<ArchitectureResult> runThroughput(const ThroughputParams& params,
                                               const SupervisionParams& supervision) {
   const world::ScenarioParams scenario = loadParams<world::ScenarioParams>(params.scenario);
   const auto processors = loadProcessors(params.processors_dir);
-  // Check every name before running anything.
+  // Check every name (and read every token) before running anything.
+  std::map<std::string, std::string> tokens;  // by architecture
   for (const auto& a : params.architectures) {
     processorNamed(processors, a.master, a.name + ".master");
     for (const auto& c : a.coprocessors) processorNamed(processors, c, a.name + ".coprocessors");
     loadBus(params.buses_dir, a.bus);
+    if (std::any_of(a.workers.begin(), a.workers.end(), [](auto& w) { return w != "local"; })) {
+      try {
+        tokens[a.name] = coproc::readTokenFile(a.token_file);
+      } catch (const InputError& e) {
+        throw ConfigError("throughput.architectures." + a.name + ".token-file: " + e.what());
+      }
+    }
   }
   TraverseParams tp = traverse;
   tp.max_cycles = params.cycles;
@@ -198,6 +224,9 @@ std::vector<ArchitectureResult> runThroughput(const ThroughputParams& params,
       drive(computer);
     } else {
       WorkerPool pool(defaultCoprocPath(), a.coprocessors, supervision);
+      for (std::size_t i = 0; i < a.workers.size(); ++i)
+        if (a.workers[i] != "local")
+          pool.setRemote(static_cast<int>(i), a.workers[i], tokens[a.name]);
       pool.start();
       PoolRunner runner(pool, a.master);
       PolicyComputer computer(a.redundancy(), runner);

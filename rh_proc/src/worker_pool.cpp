@@ -16,12 +16,15 @@
 #include <stdexcept>
 
 #include "ftsim/base/check.h"
+#include "ftsim/base/errors.h"
+#include "ftsim/coproc/worker.h"
 
 extern char** environ;
 
 namespace ftsim::rh_proc {
 
 namespace asio = boost::asio;
+using asio::ip::tcp;
 using asio::local::stream_protocol;
 using Clock = std::chrono::steady_clock;
 
@@ -74,11 +77,28 @@ class WorkerPool::Impl {
       : coproc_path_(std::move(coproc_path)),
         params_(params),
         wrap_(std::move(wrap)),
-        sigchld_(io_, SIGCHLD) {
+        sigchld_(io_, SIGCHLD),
+        resolver_(io_) {
     for (auto& p : processors) slots_.push_back(std::make_unique<Slot>(io_, std::move(p)));
   }
 
   ~Impl() { shutdownAll(); }
+
+  void setRemote(int slot, const std::string& endpoint, std::string token) {
+    FTSIM_CHECK(slot >= 0 && slot < static_cast<int>(slots_.size()), "no such worker slot");
+    FTSIM_CHECK(rundir_.empty(), "setRemote after start");
+    const auto ep = coproc::parseTcpEndpoint(endpoint);
+    if (!ep || ep->port == 0)
+      throw InputError("worker endpoint '" + endpoint +
+                       "': expected tcp://HOST:PORT, PORT 1..65535");
+    if (token.empty()) throw InputError("worker endpoint " + endpoint + ": the token is empty");
+    Slot& s = *slots_[slot];
+    s.remote = true;
+    s.endpoint = endpoint;
+    s.remote_host = ep->host;
+    s.remote_port = ep->port;
+    s.token = std::move(token);
+  }
 
   void start() {
     char tmpl[] = "/tmp/ftsim-run-XXXXXX";
@@ -89,6 +109,10 @@ class WorkerPool::Impl {
     armSigchld();
     for (std::size_t i = 0; i < slots_.size(); ++i) {
       Slot& s = *slots_[i];
+      if (s.remote) {
+        connectRemote(static_cast<int>(i));
+        continue;
+      }
       s.socket_path = rundir_ + "/slot-" + std::to_string(i) + ".sock";
       s.acceptor.open(stream_protocol());
       setCloseOnExec(s.acceptor.native_handle());
@@ -101,7 +125,9 @@ class WorkerPool::Impl {
     for (std::size_t i = 0; i < slots_.size(); ++i)
       if (slots_[i]->state != State::kReady)
         throw std::runtime_error("worker " + std::to_string(i) + " (" + slots_[i]->processor +
-                                 ") could not be started with " + coproc_path_);
+                                 ") could not be " +
+                                 (slots_[i]->remote ? "reached at " + slots_[i]->endpoint
+                                                    : "started with " + coproc_path_));
   }
 
   std::vector<JobOutcome> run(std::vector<JobRequest> jobs) {
@@ -129,7 +155,11 @@ class WorkerPool::Impl {
   }
 
   int size() const { return static_cast<int>(slots_.size()); }
-  pid_t pid(int slot) const { return slots_.at(slot)->pid; }
+  pid_t pid(int slot) const {
+    const Slot& s = *slots_.at(slot);
+    return s.remote ? s.remote_pid : s.pid;
+  }
+  std::string endpoint(int slot) const { return slots_.at(slot)->endpoint; }
   const std::string& processor(int slot) const { return slots_.at(slot)->processor; }
   const std::string& runtimeDir() const { return rundir_; }
   int spawned() const { return spawned_; }
@@ -146,7 +176,11 @@ class WorkerPool::Impl {
     stream_protocol::acceptor acceptor;
     asio::steady_timer heartbeat, deadline, spawn_timer;
     State state = State::kDead;
-    pid_t pid = 0;
+    pid_t pid = 0;  // a spawned worker's child process (never set for a remote one)
+    bool remote = false;
+    std::string endpoint, remote_host, token;  // remote: tcp://HOST:PORT, its parts, the token
+    std::uint16_t remote_port = 0;
+    pid_t remote_pid = 0;          // remote: the pid its hello gave (on its own host)
     std::uint64_t generation = 0;  // bumps on every spawn; stale callbacks compare it
     std::shared_ptr<coproc::Channel> channel;
     std::deque<std::size_t> queue;       // job indices waiting for this worker
@@ -240,6 +274,61 @@ class WorkerPool::Impl {
     });
   }
 
+  // A remote slot's counterpart of spawn(): resolve, connect, present the
+  // token; the hello then makes it ready, as a spawned worker's does.
+  void connectRemote(int slot) {
+    Slot& s = *slots_[slot];
+    ++s.generation;
+    ++spawned_;
+    s.state = State::kSpawning;
+    s.remote_pid = 0;
+    const std::uint64_t gen = s.generation;
+    auto stale = [this, slot, gen] {
+      const Slot& sl = *slots_[slot];
+      return sl.generation != gen || sl.state != State::kSpawning;
+    };
+    auto sock = std::make_shared<tcp::socket>(io_);
+    resolver_.async_resolve(
+        s.remote_host, std::to_string(s.remote_port),
+        [this, slot, sock, stale](const boost::system::error_code& ec,
+                                  const tcp::resolver::results_type& results) {
+          if (stale()) return;
+          if (ec)
+            return declareLost(slot, LossCause::kSpawnFailed,
+                               "cannot resolve " + slots_[slot]->endpoint + ": " + ec.message());
+          asio::async_connect(
+              *sock, results,
+              [this, slot, sock, stale](const boost::system::error_code& ec2,
+                                        const tcp::endpoint&) {
+                if (stale()) return;
+                Slot& sl = *slots_[slot];
+                if (ec2)
+                  return declareLost(slot, LossCause::kSpawnFailed,
+                                     "cannot connect to " + sl.endpoint + ": " + ec2.message());
+                setCloseOnExec(sock->native_handle());
+                boost::system::error_code ignored;
+                sock->set_option(tcp::no_delay(true), ignored);
+                attachChannel(slot, coproc::makeSocketChannel(std::move(*sock), maxPayload()));
+                sl.channel->send(coproc::MessageType::kAuth, 0,
+                                 coproc::encode(coproc::Auth{sl.token}));
+              });
+        });
+    s.spawn_timer.expires_after(std::chrono::milliseconds(params_.spawn_timeout_ms));
+    s.spawn_timer.async_wait([this, slot, stale](const boost::system::error_code& ec) {
+      if (ec || stale()) return;
+      declareLost(slot, LossCause::kSpawnFailed, "no hello within spawn timeout");
+    });
+  }
+
+  // Starts the slot's worker afresh: respawns a local one, reconnects to a
+  // remote one.
+  void restart(int slot) {
+    if (slots_[slot]->remote)
+      connectRemote(slot);
+    else
+      spawn(slot);
+  }
+
   void acceptNext(int slot) {
     Slot& s = *slots_[slot];
     s.acceptor.async_accept(
@@ -257,8 +346,15 @@ class WorkerPool::Impl {
       spdlog::warn("unexpected connection on worker slot {}; closing it", slot);
       return;  // the socket closes as it goes out of scope
     }
-    std::shared_ptr<coproc::Channel> ch = coproc::makeSocketChannel(
-        std::move(sock), static_cast<std::uint32_t>(params_.max_payload_mib) << 20);
+    attachChannel(slot, coproc::makeSocketChannel(std::move(sock), maxPayload()));
+  }
+
+  std::uint32_t maxPayload() const {
+    return static_cast<std::uint32_t>(params_.max_payload_mib) << 20;
+  }
+
+  void attachChannel(int slot, std::shared_ptr<coproc::Channel> ch) {
+    Slot& s = *slots_[slot];
     if (wrap_) ch = wrap_(slot, ch);
     if (s.channel) s.channel->close();
     s.channel = ch;
@@ -273,9 +369,26 @@ class WorkerPool::Impl {
     if (s.generation != gen) return;
     try {
       switch (f.type) {
+        case coproc::MessageType::kAuthResult: {
+          if (!s.remote || s.state != State::kSpawning)
+            return declareLost(slot, LossCause::kBadFrame, "unexpected auth-result from worker");
+          const coproc::AuthResult r = coproc::decodeAuthResult(f.payload);
+          if (!r.accepted)
+            return declareLost(slot, LossCause::kSpawnFailed,
+                               s.endpoint + " refused the master: " + r.reason);
+          return;
+        }
         case coproc::MessageType::kHello: {
           const coproc::Hello h = coproc::decodeHello(f.payload);
-          if (h.pid != s.pid || h.protocol_version != coproc::kProtocolVersion) {
+          if (s.remote) {
+            if (h.protocol_version != coproc::kProtocolVersion || h.processor != s.processor)
+              return declareLost(
+                  slot, LossCause::kSpawnFailed,
+                  s.endpoint + " is a " + h.processor + " worker speaking protocol " +
+                      std::to_string(h.protocol_version) + "; the slot wants " + s.processor +
+                      ", protocol " + std::to_string(coproc::kProtocolVersion));
+            s.remote_pid = static_cast<pid_t>(h.pid);
+          } else if (h.pid != s.pid || h.protocol_version != coproc::kProtocolVersion) {
             spdlog::warn("worker slot {}: hello from pid {} (expected {}); dropping", slot, h.pid,
                          s.pid);
             return declareLost(slot, LossCause::kBadFrame, "hello from an unexpected process");
@@ -403,9 +516,10 @@ class WorkerPool::Impl {
     Slot& s = *slots_[slot];
     if (stopping_ || s.state == State::kDead || s.state == State::kFailed) return;
     const bool was_spawning = s.state == State::kSpawning;
-    LossEvent ev{slot, reaped > 0 ? reaped : s.pid, cause, detail};
-    spdlog::warn("worker {} ({}) pid {} lost: {} ({})", slot, s.processor, s.pid, toString(cause),
-                 detail);
+    const pid_t who = reaped > 0 ? reaped : (s.remote ? s.remote_pid : s.pid);
+    LossEvent ev{slot, who, cause, detail};
+    spdlog::warn("worker {} ({}{}) pid {} lost: {} ({})", slot, s.processor,
+                 s.remote ? " at " + s.endpoint : "", who, toString(cause), detail);
     losses_.push_back(ev);
     s.state = State::kDead;
     ++s.generation;
@@ -446,7 +560,7 @@ class WorkerPool::Impl {
       failQueued(slot);
       return;
     }
-    spawn(slot);
+    restart(slot);
   }
 
   void failQueued(int slot) {
@@ -516,6 +630,7 @@ class WorkerPool::Impl {
   SupervisionParams params_;
   ChannelWrap wrap_;
   asio::signal_set sigchld_;
+  tcp::resolver resolver_;
   std::string rundir_;
   std::vector<std::unique_ptr<Slot>> slots_;
   std::vector<pid_t> zombies_;
@@ -535,12 +650,16 @@ WorkerPool::WorkerPool(std::string coproc_path, std::vector<std::string> process
     : impl_(std::make_unique<Impl>(std::move(coproc_path), std::move(processors), params,
                                    std::move(wrap))) {}
 WorkerPool::~WorkerPool() = default;
+void WorkerPool::setRemote(int slot, const std::string& endpoint, std::string token) {
+  impl_->setRemote(slot, endpoint, std::move(token));
+}
 void WorkerPool::start() { impl_->start(); }
 std::vector<JobOutcome> WorkerPool::run(std::vector<JobRequest> jobs) {
   return impl_->run(std::move(jobs));
 }
 int WorkerPool::size() const { return impl_->size(); }
 pid_t WorkerPool::pid(int slot) const { return impl_->pid(slot); }
+std::string WorkerPool::endpoint(int slot) const { return impl_->endpoint(slot); }
 const std::string& WorkerPool::processor(int slot) const { return impl_->processor(slot); }
 const std::string& WorkerPool::runtimeDir() const { return impl_->runtimeDir(); }
 int WorkerPool::spawned() const { return impl_->spawned(); }

@@ -14,6 +14,7 @@
 #include "ftsim/base/file_io.h"
 #include "ftsim/coproc/frame.h"
 #include "ftsim/coproc/jobs.h"
+#include "listening_worker.h"
 
 extern char** environ;
 
@@ -26,44 +27,11 @@ using asio::ip::tcp;
 class TcpWorker : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() / ("ftsim_tcp_" + std::to_string(::getpid()));
-    std::filesystem::create_directories(dir_);
-    std::ofstream(dir_ / "token") << "s3cret-token\n";
-    const std::string out = (dir_ / "out").string(), err = (dir_ / "err").string();
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-    posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-    std::vector<std::string> args = {FTSIM_BINARY_DIR "/bin/ftsim-coproc",
-                                     "--listen",
-                                     "tcp://127.0.0.1:0",
-                                     "--token-file",
-                                     (dir_ / "token").string(),
-                                     "--processor",
-                                     "pentium3-500"};
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    ASSERT_EQ(posix_spawn(&pid_, argv[0], &fa, nullptr, argv.data(), environ), 0);
-    posix_spawn_file_actions_destroy(&fa);
-    // The worker prints its port once it listens.
-    const std::string prefix = "listening on tcp://127.0.0.1:";
-    for (int i = 0; i < 500 && port_ == 0; ++i) {
-      const std::string text = readFile(out);
-      const auto at = text.find(prefix);
-      if (at != std::string::npos && text.find('\n', at) != std::string::npos)
-        port_ = static_cast<std::uint16_t>(std::stoi(text.substr(at + prefix.size())));
-      else
-        std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    ASSERT_NE(port_, 0);
-  }
-  void TearDown() override {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGKILL);
-      ::waitpid(pid_, nullptr, 0);
-    }
-    std::filesystem::remove_all(dir_);
+    worker_ = std::make_unique<test::ListeningWorker>(FTSIM_BINARY_DIR "/bin/ftsim-coproc",
+                                                      "pentium3-500", "s3cret-token");
+    dir_ = worker_->dir();
+    pid_ = worker_->pid();
+    port_ = worker_->port();
   }
 
   // Sends one frame and reads frames until one of `want` arrives (or EOF).
@@ -84,6 +52,7 @@ class TcpWorker : public ::testing::Test {
     }
   }
 
+  std::unique_ptr<test::ListeningWorker> worker_;
   std::filesystem::path dir_;
   pid_t pid_ = 0;
   std::uint16_t port_ = 0;

@@ -6,9 +6,11 @@ ftsim_test(test_rh_proc_config
 ftsim_test(test_rh_proc_time SOURCES test_event_queue.cpp test_job_timing.cpp DEPS ftsim::rh_proc)
 ftsim_test(test_rh_proc_workers SOURCES test_worker_pool.cpp test_redundancy.cpp DEPS ftsim::rh_proc)
 add_dependencies(test_rh_proc_workers ftsim-coproc)
+target_include_directories(test_rh_proc_workers PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 ftsim_test(test_rh_proc_traverse SOURCES test_traverse.cpp DEPS ftsim::rh_proc)
 ftsim_test(test_rh_proc_throughput SOURCES test_throughput.cpp DEPS ftsim::rh_proc)
 add_dependencies(test_rh_proc_throughput ftsim-coproc)
+target_include_directories(test_rh_proc_throughput PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 
 # End-to-end runs of the real binary (pipes and exit codes).
 set(navcam ${PROJECT_SOURCE_DIR}/../shared/data/mars/NRB_701383954RAS_F0933408NCAM00200M1.cahvor)

@@ -147,6 +147,19 @@ class ConfigFiles : public ::testing::Test {
   std::vector<std::filesystem::path> paths_;
 };
 
+TEST_F(ConfigFiles, ErrorsInListElementsPointAtTheirLine) {
+  const std::string path = write(
+      "throughput:\n"
+      "  architectures:\n"
+      "    - {name: a, policy: master-only, master: rad750-133}\n"
+      "    - {name: b, policy: simplex, master: rad750-133, coprocessors: [g4-7400-500],\n"
+      "       workers: [tcp://nowhere]}\n"
+      "  baseline: a\n");
+  const std::string msg = error(path);
+  EXPECT_THAT(msg, HasSubstr(path + ":5: throughput.architectures[1].workers = 'tcp://nowhere'"));
+  EXPECT_THAT(msg, HasSubstr("expected local or tcp://HOST:PORT"));
+}
+
 TEST_F(ConfigFiles, DefaultYamlLoadsAndRestatesTheCompiledDefaults) {
   const Config from_file = loadConfig(std::string(FTSIM_SOURCE_DIR "/configs/default.yaml"));
   EXPECT_EQ(dumpConfig(from_file), dumpConfig(Config{}));

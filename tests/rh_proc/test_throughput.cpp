@@ -1,7 +1,8 @@
 // The calibrated timing model and the throughput-vs-redundancy runs: Table 3
 // reproduction, processor files that match a fresh fit, modelled time that
 // is deterministic and moves with the processor ratios, the same arcs under
-// every policy, and a traverse that survives killed and frozen workers.
+// every policy, a traverse that survives killed and frozen workers, and a
+// co-processor reached over TCP.
 #include <gtest/gtest.h>
 #include <signal.h>
 
@@ -13,6 +14,7 @@
 #include "ftsim/rh_proc/config.h"
 #include "ftsim/rh_proc/param_yaml.h"
 #include "ftsim/rh_proc/throughput.h"
+#include "listening_worker.h"
 
 namespace ftsim::rh_proc {
 namespace {
@@ -195,6 +197,59 @@ TEST(Throughput, TraverseSurvivesAKilledAndAFrozenWorkerWithTheFaultFreeArcs) {
                   std::count(causes.begin(), causes.end(), LossCause::kExited) >=
               1);
   EXPECT_GE(pool.spawned(), 4);  // both replaced
+}
+
+// A co-processor on "another host" (a worker listening on loopback TCP)
+// takes one slot of dmr-spatial: the same arcs, and the same modelled time
+// to the bit as with two spawned workers (modelled time depends on work and
+// bytes only, not on where a worker runs).
+TEST(Throughput, RemoteWorkerTakesASlotWithTheSameArcsAndModelledTime) {
+  const Config c;
+  test::ListeningWorker far(defaultCoprocPath(), "g4-7400-500", "hil-token");
+  ThroughputParams p = smallRun(2, {"master-only-rad750-133", "dmr-spatial-2xg4"});
+  ArchitectureParams remote = p.architectures[1];
+  remote.name = "dmr-spatial-g4-local-and-remote";
+  remote.workers = {"local", far.endpoint()};
+  remote.token_file = far.tokenFile();
+  ASSERT_FALSE(remote.validate());
+  p.architectures.push_back(remote);
+  const auto r = runThroughput(p, c.world, c.gestalt, c.traverse, c.supervision);
+  ASSERT_EQ(r.size(), 3u);
+  EXPECT_TRUE(r[2].arcs_match) << r[2].first_difference;
+  EXPECT_EQ(r[2].decisions[Decision::kAgree], r[1].decisions[Decision::kAgree]);
+  EXPECT_EQ(r[2].compute_s, r[1].compute_s);
+  EXPECT_EQ(r[2].worker_losses, 0);
+  EXPECT_NE(far.stderrText().find("accepted master"), std::string::npos);
+}
+
+TEST(Throughput, WorkerPlacementIsValidated) {
+  ArchitectureParams a = smallRun(1, {"dmr-spatial-2xg4"}).architectures.at(0);
+  a.workers = {"local"};
+  ASSERT_TRUE(a.validate());
+  EXPECT_EQ(a.validate()->key, "workers");
+  a.workers = {"local", "tcp://example.org"};
+  ASSERT_TRUE(a.validate());
+  EXPECT_EQ(a.validate()->key, "workers");
+  a.workers = {"local", "tcp://example.org:7400"};
+  ASSERT_TRUE(a.validate());
+  EXPECT_EQ(a.validate()->key, "token-file");
+  a.token_file = "hil.token";
+  EXPECT_FALSE(a.validate());
+  a.workers = {"local", "local"};
+  a.token_file.clear();
+  EXPECT_FALSE(a.validate());
+  // A token file that cannot be read stops the run before anything starts.
+  ThroughputParams p = smallRun(1, {"dmr-spatial-2xg4"});
+  p.architectures[0].workers = {"local", "tcp://127.0.0.1:7400"};
+  p.architectures[0].token_file = "/nonexistent/hil.token";
+  const Config c;
+  try {
+    runThroughput(p, c.world, c.gestalt, c.traverse, c.supervision);
+    FAIL() << "ran without its token";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("dmr-spatial-2xg4.token-file"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

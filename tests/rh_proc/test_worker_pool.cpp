@@ -1,12 +1,16 @@
 // Supervision of real worker processes: spawn, round trips, and recovery from
-// a killed, a frozen, an overrunning worker and a corrupted frame.
+// a killed, a frozen, an overrunning worker and a corrupted frame; remote
+// workers over TCP (connect, token, processor check, reconnect).
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/stat.h>
 
 #include <thread>
 
+#include "ftsim/base/errors.h"
+#include "ftsim/base/file_io.h"
 #include "ftsim/rh_proc/worker_pool.h"
+#include "listening_worker.h"
 
 namespace ftsim::rh_proc {
 namespace {
@@ -137,12 +141,17 @@ class CorruptFirstJob : public coproc::ChannelWrapper {
   bool done_ = false;
 };
 
-TEST(WorkerPool, CorruptedFrameIsRejectedAndTheJobResent) {
-  int wrapped = 0;
-  WorkerPool pool(kCoproc, {"g4"}, {}, [&](int, std::shared_ptr<coproc::Channel> ch) {
-    ++wrapped;
-    return wrapped == 1 ? std::make_shared<CorruptFirstJob>(ch) : ch;
-  });
+// Wraps only the pool's first connection in CorruptFirstJob.
+ChannelWrap corruptFirstConnection() {
+  auto wrapped = std::make_shared<int>(0);
+  return [wrapped](int, std::shared_ptr<coproc::Channel> ch) -> std::shared_ptr<coproc::Channel> {
+    return ++*wrapped == 1 ? std::make_shared<CorruptFirstJob>(ch) : ch;
+  };
+}
+
+// Runs one echo job through a pool made with corruptFirstConnection(): the
+// bad frame costs one worker (or connection), the job is resent and intact.
+void expectResentOnceAfterACorruptedFrame(WorkerPool& pool) {
   pool.start();
   const auto out = pool.run({echo(0, "intact payload")});
   ASSERT_TRUE(out[0].completed);
@@ -150,6 +159,11 @@ TEST(WorkerPool, CorruptedFrameIsRejectedAndTheJobResent) {
   EXPECT_EQ(out[0].attempts, 2);
   ASSERT_EQ(out[0].losses.size(), 1u);
   EXPECT_EQ(pool.spawned(), 2);
+}
+
+TEST(WorkerPool, CorruptedFrameIsRejectedAndTheJobResent) {
+  WorkerPool pool(kCoproc, {"g4"}, {}, corruptFirstConnection());
+  expectResentOnceAfterACorruptedFrame(pool);
 }
 
 // Two replicas of one job share one body (and one encoded payload): each
@@ -206,6 +220,103 @@ TEST(WorkerPool, BadJobIsRejectedByTheWorkerNotFatal) {
   ASSERT_TRUE(out[0].completed);
   EXPECT_EQ(out[0].result.status, coproc::JobStatus::kRejected);
   EXPECT_TRUE(out[0].losses.empty());
+}
+
+}  // namespace
+}  // namespace ftsim::rh_proc
+
+// ---- Remote co-processors (ftsim-coproc --listen, hardware in the loop) ----
+
+namespace ftsim::rh_proc {
+namespace {
+
+std::string tokenOf(const test::ListeningWorker& w) {
+  std::string t = readFile(w.tokenFile());
+  while (!t.empty() && t.back() == '\n') t.pop_back();
+  return t;
+}
+
+TEST(WorkerPool, RemoteWorkerIsConnectedAuthenticatedAndRunsJobs) {
+  test::ListeningWorker far(kCoproc, "g4", "remote-secret");
+  WorkerPool pool(kCoproc, {"g4", "g4"});  // slot 0 spawned, slot 1 remote
+  pool.setRemote(1, far.endpoint(), tokenOf(far));
+  pool.start();
+  EXPECT_EQ(pool.pid(1), far.pid());  // from its hello
+  EXPECT_EQ(pool.endpoint(1), far.endpoint());
+  EXPECT_EQ(pool.endpoint(0), "");
+  EXPECT_NE(pool.pid(0), far.pid());
+  const auto out = pool.run({echo(0, "near"), echo(1, "far"), echo(1, "far again")});
+  for (const auto& o : out) {
+    ASSERT_TRUE(o.completed);
+    EXPECT_EQ(o.attempts, 1);
+  }
+  EXPECT_EQ(text(out[1]), "far");
+  EXPECT_EQ(text(out[2]), "far again");
+  EXPECT_NE(far.stderrText().find("accepted master"), std::string::npos);
+}
+
+TEST(WorkerPool, LostRemoteWorkerIsReconnectedAndTheJobResent) {
+  test::ListeningWorker far(kCoproc, "g4", "remote-secret");
+  WorkerPool pool(kCoproc, {"g4"}, {}, corruptFirstConnection());
+  pool.setRemote(0, far.endpoint(), tokenOf(far));
+  expectResentOnceAfterACorruptedFrame(pool);  // two connections, no new process
+  ASSERT_EQ(pool.losses().size(), 1u);
+  EXPECT_EQ(pool.losses()[0].cause, LossCause::kEof);  // the worker dropped the bad frame's link
+  EXPECT_EQ(::kill(far.pid(), 0), 0);                  // the remote worker was not killed
+  EXPECT_EQ(pool.pid(0), far.pid());
+}
+
+TEST(WorkerPool, RemoteWorkerRefusesAWrongToken) {
+  test::ListeningWorker far(kCoproc, "g4", "remote-secret");
+  SupervisionParams p;
+  p.spawn_timeout_ms = 3000;
+  WorkerPool pool(kCoproc, {"g4"}, p);
+  pool.setRemote(0, far.endpoint(), "a guess");
+  try {
+    pool.start();
+    FAIL() << "start() accepted a refused worker";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("could not be reached at " + far.endpoint()),
+              std::string::npos)
+        << e.what();
+  }
+  ASSERT_FALSE(pool.losses().empty());
+  EXPECT_EQ(pool.losses()[0].cause, LossCause::kSpawnFailed);
+  EXPECT_NE(pool.losses()[0].detail.find("refused the master: wrong token"), std::string::npos)
+      << pool.losses()[0].detail;
+}
+
+TEST(WorkerPool, RemoteWorkerOfAnotherProcessorIsNotUsed) {
+  test::ListeningWorker far(kCoproc, "x86", "remote-secret");
+  WorkerPool pool(kCoproc, {"g4"});
+  pool.setRemote(0, far.endpoint(), tokenOf(far));
+  EXPECT_THROW(pool.start(), std::runtime_error);
+  ASSERT_FALSE(pool.losses().empty());
+  EXPECT_NE(pool.losses()[0].detail.find("is a x86 worker"), std::string::npos)
+      << pool.losses()[0].detail;
+}
+
+TEST(WorkerPool, UnreachableRemoteWorkerFailsToStart) {
+  std::uint16_t port = 0;
+  {
+    // A port that was free a moment ago: nothing listens there now.
+    test::ListeningWorker gone(kCoproc, "g4", "t");
+    port = gone.port();
+  }
+  WorkerPool pool(kCoproc, {"g4"});
+  pool.setRemote(0, "tcp://127.0.0.1:" + std::to_string(port), "t");
+  EXPECT_THROW(pool.start(), std::runtime_error);
+  ASSERT_FALSE(pool.losses().empty());
+  EXPECT_NE(pool.losses()[0].detail.find("cannot connect"), std::string::npos)
+      << pool.losses()[0].detail;
+}
+
+TEST(WorkerPool, MalformedRemoteEndpointIsRejected) {
+  WorkerPool pool(kCoproc, {"g4"});
+  for (const char* bad : {"unix:/tmp/x", "tcp://host", "tcp://:7400", "tcp://host:0",
+                          "tcp://host:99999", "tcp://host:12a"})
+    EXPECT_THROW(pool.setRemote(0, bad, "t"), InputError) << bad;
+  EXPECT_THROW(pool.setRemote(0, "tcp://127.0.0.1:7400", ""), InputError);
 }
 
 }  // namespace

@@ -45,4 +45,17 @@ constexpr int kWorkerExitProtocol = 3;  ///< the master sent a bad frame
 /// Runs the worker until it should exit; returns the exit code.
 int runWorker(const WorkerOptions& options);
 
+/// A TCP address written tcp://HOST:PORT (HOST a name or an IPv4 address).
+struct TcpEndpoint {
+  std::string host;
+  std::uint16_t port = 0;
+};
+
+/// Parses tcp://HOST:PORT (PORT 0..65535); nullopt when malformed.
+std::optional<TcpEndpoint> parseTcpEndpoint(const std::string& text);
+
+/// The shared token in `path` (trailing newlines dropped). Throws
+/// ftsim::InputError naming the file when it cannot be read or is empty.
+std::string readTokenFile(const std::string& path);
+
 }  // namespace ftsim::coproc

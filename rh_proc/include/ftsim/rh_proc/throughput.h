@@ -30,7 +30,12 @@ struct ArchitectureParams {
   Policy policy = Policy::kMasterOnly;
   std::string master = "rad750-133";      ///< processor of the rad-hard master
   std::vector<std::string> coprocessors;  ///< processor of each co-processor (worker slot)
-  std::string bus = "cpci-32-33";         ///< master ↔ co-processor link
+  /// Where each co-processor runs: "local" (a spawned worker) or
+  /// tcp://HOST:PORT (a worker listening there, `ftsim-coproc --listen`);
+  /// empty: all local.
+  std::vector<std::string> workers;
+  std::string token_file;          ///< token the tcp:// workers expect; needed when any is remote
+  std::string bus = "cpci-32-33";  ///< master ↔ co-processor link
   Recovery on_mismatch = Recovery::kRetry;
   Recovery on_lost = Recovery::kRetry;
   int max_retries = 2;
@@ -43,6 +48,10 @@ struct ArchitectureParams {
     v("master", master, "", "processor of the rad-hard master (configs/processors)");
     v("coprocessors", coprocessors, "",
       "processor of each co-processor; as many as the policy needs");
+    v("workers", workers, "",
+      "where each co-processor runs: local or tcp://HOST:PORT (ftsim-coproc --listen); "
+      "empty = all local");
+    v("token-file", token_file, "", "file with the token of the tcp:// workers");
     v("bus", bus, "", "bus between master and co-processors (configs/buses)");
     v("on-mismatch", on_mismatch, "", "retry, add-replica or fallback-master");
     v("on-lost", on_lost, "", "retry, add-replica or fallback-master");

@@ -10,6 +10,13 @@
 // replacement in the same slot and re-dispatches the job it held (bounded
 // attempts). Every loss is recorded as data, never thrown.
 //
+// A slot may instead be a remote co-processor (hardware in the loop): a
+// worker already listening on TCP (`ftsim-coproc --listen tcp://HOST:PORT
+// --token-file F`, run with its default of serving master after master).
+// The pool connects, presents the token, checks the hello names the slot's
+// processor, and supervises it the same way; on a loss it closes the
+// connection and connects again instead of killing and respawning.
+//
 // Jobs for the same slot run one after another (a worker runs one job at a
 // time); jobs for different slots run in parallel. run() drives an Asio event
 // loop on the calling thread until every job has an outcome — timers and
@@ -71,7 +78,7 @@ enum class LossCause : std::uint8_t {
   kHung,         ///< heartbeats went unanswered
   kDeadline,     ///< the job overran its deadline
   kBadFrame,     ///< it sent a frame that failed the checks
-  kSpawnFailed,  ///< a replacement could not be started or never said hello
+  kSpawnFailed,  ///< a replacement could not be started (or reached) or never said hello
 };
 
 std::string_view toString(LossCause c);
@@ -128,8 +135,14 @@ class WorkerPool {
   WorkerPool(const WorkerPool&) = delete;
   WorkerPool& operator=(const WorkerPool&) = delete;
 
-  /// Spawns every worker and waits for their hellos. Throws std::runtime_error
-  /// if a worker cannot be started at all.
+  /// Makes `slot` a remote co-processor: the worker listening at
+  /// `endpoint` (tcp://HOST:PORT), authenticated with `token`. Call before
+  /// start(). Throws ftsim::InputError on a malformed endpoint or an empty
+  /// token.
+  void setRemote(int slot, const std::string& endpoint, std::string token);
+
+  /// Spawns (or connects to) every worker and waits for their hellos.
+  /// Throws std::runtime_error if a worker cannot be started at all.
   void start();
 
   /// Runs the jobs (same-slot jobs in order) and returns one outcome per job.
@@ -139,10 +152,14 @@ class WorkerPool {
   std::vector<JobOutcome> run(std::vector<JobRequest> jobs);
 
   int size() const;
+  /// The worker's pid (on its own host for a remote slot); 0 while it has none.
   pid_t pid(int slot) const;
+  /// tcp://HOST:PORT of a remote slot, "" for a spawned one.
+  std::string endpoint(int slot) const;
   const std::string& processor(int slot) const;
   const std::string& runtimeDir() const;
-  /// Workers spawned so far, replacements included.
+  /// Workers spawned (or connections to remote ones made) so far,
+  /// replacements included.
   int spawned() const;
   /// Every loss since the pool started.
   const std::vector<LossEvent>& losses() const;
