@@ -10,3 +10,5 @@ ftsim_library(nav
     src/arcs.cpp
     src/gestalt.cpp
   PUBLIC_DEPS ftsim::base ftsim::vision Eigen3::Eigen)
+# The binning kernels agree bit for bit only without fused multiply-adds.
+set_source_files_properties(src/point_binning.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

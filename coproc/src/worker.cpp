@@ -19,6 +19,7 @@ namespace {
 namespace asio = boost::asio;
 using asio::ip::tcp;
 
+// Jobs accepted and not yet finished, over every connection of the process.
 std::atomic<int> g_jobs_running{0};
 using asio::local::stream_protocol;
 
@@ -129,16 +130,18 @@ class Session : public std::enable_shared_from_this<Session> {
   // not copied, into the frame being written.
   void startJob(std::uint64_t job_id, std::uint16_t kind, std::span<const std::uint8_t> body,
                 Bytes payload) {
-    if (busy_) {
+    // Busy also while a job of an earlier connection still runs (a master
+    // that gave up on it and reconnected): the job thread runs one at a time.
+    if (busy_ || g_jobs_running.load() > 0) {
       channel_->send(
           MessageType::kResult, job_id,
           encode(ResultMessage{kind, JobStatus::kRejected, "busy: one job at a time", {}}));
       return;
     }
     busy_ = true;
+    ++g_jobs_running;  // counted from acceptance: a job queued counts as running
     auto self = shared_from_this();
     asio::post(jobs_, [self, job_id, kind, body, payload = std::move(payload)]() mutable {
-      ++g_jobs_running;
       ResultMessage r = executeJob(kind, body);
       // The job's bytes are released here, on the job thread, as in-process.
       Bytes().swap(payload);
@@ -242,7 +245,12 @@ std::optional<TcpEndpoint> parseTcpEndpoint(const std::string& text) {
     return std::nullopt;
   const long n = std::stol(port);
   if (n > 65535) return std::nullopt;
-  return TcpEndpoint{text.substr(6, colon - 6), static_cast<std::uint16_t>(n)};
+  std::string host = text.substr(6, colon - 6);
+  if (host.front() == '[') {  // an IPv6 literal, tcp://[::1]:7400
+    if (host.size() < 3 || host.back() != ']') return std::nullopt;
+    host = host.substr(1, host.size() - 2);
+  }
+  return TcpEndpoint{host, static_cast<std::uint16_t>(n)};
 }
 
 std::string readTokenFile(const std::string& path) {

@@ -2,16 +2,16 @@
 // map frame and into their cells.
 //
 // The map-frame point is computed in single precision, as the seed's "float
-// range XYZ map" (errors of a few micrometres over a grid of up to 4096
-// cells, far below stereo's); the offsets from the cell centre are then
-// widened to double for the moment sums.
+// range XYZ map" (rounding of about 1 µm on a 9 m grid, 30 µm on a 400 m
+// one: far below stereo's errors); the offsets from the cell centre are
+// then widened to double for the moment sums.
 //
 // Two kernels: the plain scalar reference and an SSE2 one (the x86-64
 // baseline, so no run-time dispatch is needed), four points per step. They
-// agree bit for bit: the same float operations in the same order (no fused
-// multiply-adds: neither the baseline target nor the intrinsics use them)
-// and the same truncations; tests/nav checks it on random and hostile
-// inputs. The vector kernel is several times faster: the scalar loop's
+// agree bit for bit: the same float operations in the same order and the
+// same truncations, and this file is built with -ffp-contract=off so that no
+// compiler (or -march) fuses the reference's multiply-adds; tests/nav checks
+// it on random and hostile inputs. The vector kernel is several times faster: the scalar loop's
 // conversions and classification branches dominated a whole step.
 #include <algorithm>
 #include <cmath>

@@ -164,6 +164,9 @@ struct Scratch {
   WindowBuffers window;
 };
 
+// Grids up to this many cells keep their buffers between calls.
+constexpr std::size_t kScratchKeptCells = std::size_t{1} << 18;
+
 Scratch& scratch() {
   thread_local Scratch s;
   return s;
@@ -435,6 +438,9 @@ CellAnalysis analyseTraversability(const GestaltParams& p, MapState& m, GestaltW
     }
   }
   timer.lap(GestaltStage::kTraversability);
+
+  // Very large grids do not keep their buffers (about 120 bytes a cell).
+  if (cells > kScratchKeptCells) tmp = Scratch{};
 
   if (work_out) {
     work_out->plane_cells += work.plane_cells;

@@ -191,14 +191,15 @@ std::vector<ArchitectureResult> runThroughput(const ThroughputParams& params,
   const world::ScenarioParams scenario = loadParams<world::ScenarioParams>(params.scenario);
   const auto processors = loadProcessors(params.processors_dir);
   // Check every name (and read every token) before running anything.
-  std::map<std::string, std::string> tokens;  // by architecture
-  for (const auto& a : params.architectures) {
+  std::vector<std::string> tokens(params.architectures.size());  // by architecture
+  for (std::size_t k = 0; k < params.architectures.size(); ++k) {
+    const ArchitectureParams& a = params.architectures[k];
     processorNamed(processors, a.master, a.name + ".master");
     for (const auto& c : a.coprocessors) processorNamed(processors, c, a.name + ".coprocessors");
     loadBus(params.buses_dir, a.bus);
     if (std::any_of(a.workers.begin(), a.workers.end(), [](auto& w) { return w != "local"; })) {
       try {
-        tokens[a.name] = coproc::readTokenFile(a.token_file);
+        tokens[k] = coproc::readTokenFile(a.token_file);
       } catch (const InputError& e) {
         throw ConfigError("throughput.architectures." + a.name + ".token-file: " + e.what());
       }
@@ -209,7 +210,8 @@ std::vector<ArchitectureResult> runThroughput(const ThroughputParams& params,
   tp.picture_every = 0;
   std::vector<ArchitectureResult> results;
   std::map<std::string, std::vector<std::string>> arcs;
-  for (const auto& a : params.architectures) {
+  for (std::size_t k = 0; k < params.architectures.size(); ++k) {
+    const ArchitectureParams& a = params.architectures[k];
     ArchitectureResult r;
     r.arch = a;
     const auto t0 = std::chrono::steady_clock::now();
@@ -225,8 +227,7 @@ std::vector<ArchitectureResult> runThroughput(const ThroughputParams& params,
     } else {
       WorkerPool pool(defaultCoprocPath(), a.coprocessors, supervision);
       for (std::size_t i = 0; i < a.workers.size(); ++i)
-        if (a.workers[i] != "local")
-          pool.setRemote(static_cast<int>(i), a.workers[i], tokens[a.name]);
+        if (a.workers[i] != "local") pool.setRemote(static_cast<int>(i), a.workers[i], tokens[k]);
       pool.start();
       PoolRunner runner(pool, a.master);
       PolicyComputer computer(a.redundancy(), runner);

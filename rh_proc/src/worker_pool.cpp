@@ -155,10 +155,8 @@ class WorkerPool::Impl {
   }
 
   int size() const { return static_cast<int>(slots_.size()); }
-  pid_t pid(int slot) const {
-    const Slot& s = *slots_.at(slot);
-    return s.remote ? s.remote_pid : s.pid;
-  }
+  pid_t pid(int slot) const { return slots_.at(slot)->pid; }
+  std::int64_t remotePid(int slot) const { return slots_.at(slot)->remote_pid; }
   std::string endpoint(int slot) const { return slots_.at(slot)->endpoint; }
   const std::string& processor(int slot) const { return slots_.at(slot)->processor; }
   const std::string& runtimeDir() const { return rundir_; }
@@ -180,8 +178,9 @@ class WorkerPool::Impl {
     bool remote = false;
     std::string endpoint, remote_host, token;  // remote: tcp://HOST:PORT, its parts, the token
     std::uint16_t remote_port = 0;
-    pid_t remote_pid = 0;          // remote: the pid its hello gave (on its own host)
-    std::uint64_t generation = 0;  // bumps on every spawn; stale callbacks compare it
+    std::int64_t remote_pid = 0;           // remote: the pid its hello gave (on its own host)
+    std::shared_ptr<tcp::socket> dialing;  // remote: the connection being made, if any
+    std::uint64_t generation = 0;          // bumps on every spawn; stale callbacks compare it
     std::shared_ptr<coproc::Channel> channel;
     std::deque<std::size_t> queue;       // job indices waiting for this worker
     std::optional<std::size_t> current;  // job index in flight
@@ -288,6 +287,7 @@ class WorkerPool::Impl {
       return sl.generation != gen || sl.state != State::kSpawning;
     };
     auto sock = std::make_shared<tcp::socket>(io_);
+    s.dialing = sock;
     resolver_.async_resolve(
         s.remote_host, std::to_string(s.remote_port),
         [this, slot, sock, stale](const boost::system::error_code& ec,
@@ -305,6 +305,7 @@ class WorkerPool::Impl {
                 if (ec2)
                   return declareLost(slot, LossCause::kSpawnFailed,
                                      "cannot connect to " + sl.endpoint + ": " + ec2.message());
+                sl.dialing.reset();
                 setCloseOnExec(sock->native_handle());
                 boost::system::error_code ignored;
                 sock->set_option(tcp::no_delay(true), ignored);
@@ -387,7 +388,7 @@ class WorkerPool::Impl {
                   s.endpoint + " is a " + h.processor + " worker speaking protocol " +
                       std::to_string(h.protocol_version) + "; the slot wants " + s.processor +
                       ", protocol " + std::to_string(coproc::kProtocolVersion));
-            s.remote_pid = static_cast<pid_t>(h.pid);
+            s.remote_pid = h.pid;
           } else if (h.pid != s.pid || h.protocol_version != coproc::kProtocolVersion) {
             spdlog::warn("worker slot {}: hello from pid {} (expected {}); dropping", slot, h.pid,
                          s.pid);
@@ -516,10 +517,14 @@ class WorkerPool::Impl {
     Slot& s = *slots_[slot];
     if (stopping_ || s.state == State::kDead || s.state == State::kFailed) return;
     const bool was_spawning = s.state == State::kSpawning;
-    const pid_t who = reaped > 0 ? reaped : (s.remote ? s.remote_pid : s.pid);
+    const pid_t who = reaped > 0 ? reaped : s.pid;
     LossEvent ev{slot, who, cause, detail};
-    spdlog::warn("worker {} ({}{}) pid {} lost: {} ({})", slot, s.processor,
-                 s.remote ? " at " + s.endpoint : "", who, toString(cause), detail);
+    if (s.remote)
+      spdlog::warn("worker {} ({} at {}, remote pid {}) lost: {} ({})", slot, s.processor,
+                   s.endpoint, s.remote_pid, toString(cause), detail);
+    else
+      spdlog::warn("worker {} ({}) pid {} lost: {} ({})", slot, s.processor, who, toString(cause),
+                   detail);
     losses_.push_back(ev);
     s.state = State::kDead;
     ++s.generation;
@@ -528,6 +533,11 @@ class WorkerPool::Impl {
     s.spawn_timer.cancel();
     if (s.channel) s.channel->close();
     s.channel.reset();
+    if (s.dialing) {  // a connection still being made: abandon it
+      boost::system::error_code ignored;
+      s.dialing->close(ignored);
+      s.dialing.reset();
+    }
     if (s.pid > 0) {
       ::kill(s.pid, SIGKILL);
       int st = 0;
@@ -591,7 +601,8 @@ class WorkerPool::Impl {
         s->channel->closeAfterFlush();
       }
     }
-    // Give workers a moment to exit on their own, then make sure.
+    // Give workers a moment to exit on their own (and remote ones their
+    // shutdown frame), then make sure.
     const auto until = Clock::now() + std::chrono::seconds(2);
     auto alive = [&] {
       for (auto& s : slots_) {
@@ -600,7 +611,7 @@ class WorkerPool::Impl {
         if (::waitpid(s->pid, &st, WNOHANG) == s->pid) s->pid = 0;
       }
       for (auto& s : slots_)
-        if (s->pid > 0) return true;
+        if (s->pid > 0 || (s->remote && s->channel && s->channel->isOpen())) return true;
       return false;
     };
     while (alive() && Clock::now() < until) {
@@ -659,6 +670,7 @@ std::vector<JobOutcome> WorkerPool::run(std::vector<JobRequest> jobs) {
 }
 int WorkerPool::size() const { return impl_->size(); }
 pid_t WorkerPool::pid(int slot) const { return impl_->pid(slot); }
+std::int64_t WorkerPool::remotePid(int slot) const { return impl_->remotePid(slot); }
 std::string WorkerPool::endpoint(int slot) const { return impl_->endpoint(slot); }
 const std::string& WorkerPool::processor(int slot) const { return impl_->processor(slot); }
 const std::string& WorkerPool::runtimeDir() const { return impl_->runtimeDir(); }

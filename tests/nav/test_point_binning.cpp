@@ -73,6 +73,9 @@ void expectSameBits(const PointBins& a, const PointBins& b) {
   ASSERT_EQ(a.size, b.size);
   for (std::size_t k = 0; k < a.size; ++k) {
     EXPECT_EQ(a.cell[k], b.cell[k]) << "point " << k;
+    // Offsets of points off the grid are never read (and may hold NaNs
+    // whose payload bits depend on operand order).
+    if (a.cell[k] == kOffGrid) continue;
     EXPECT_EQ(std::memcmp(&a.x[k], &b.x[k], sizeof(double)), 0) << "x of point " << k;
     EXPECT_EQ(std::memcmp(&a.y[k], &b.y[k], sizeof(double)), 0) << "y of point " << k;
     EXPECT_EQ(std::memcmp(&a.z[k], &b.z[k], sizeof(double)), 0) << "z of point " << k;

@@ -241,9 +241,11 @@ TEST(WorkerPool, RemoteWorkerIsConnectedAuthenticatedAndRunsJobs) {
   WorkerPool pool(kCoproc, {"g4", "g4"});  // slot 0 spawned, slot 1 remote
   pool.setRemote(1, far.endpoint(), tokenOf(far));
   pool.start();
-  EXPECT_EQ(pool.pid(1), far.pid());  // from its hello
+  EXPECT_EQ(pool.remotePid(1), far.pid());  // from its hello
+  EXPECT_EQ(pool.pid(1), 0);                // not ours to signal
   EXPECT_EQ(pool.endpoint(1), far.endpoint());
   EXPECT_EQ(pool.endpoint(0), "");
+  EXPECT_GT(pool.pid(0), 0);
   EXPECT_NE(pool.pid(0), far.pid());
   const auto out = pool.run({echo(0, "near"), echo(1, "far"), echo(1, "far again")});
   for (const auto& o : out) {
@@ -263,7 +265,8 @@ TEST(WorkerPool, LostRemoteWorkerIsReconnectedAndTheJobResent) {
   ASSERT_EQ(pool.losses().size(), 1u);
   EXPECT_EQ(pool.losses()[0].cause, LossCause::kEof);  // the worker dropped the bad frame's link
   EXPECT_EQ(::kill(far.pid(), 0), 0);                  // the remote worker was not killed
-  EXPECT_EQ(pool.pid(0), far.pid());
+  EXPECT_EQ(pool.remotePid(0), far.pid());
+  EXPECT_EQ(pool.losses()[0].pid, 0);
 }
 
 TEST(WorkerPool, RemoteWorkerRefusesAWrongToken) {
@@ -311,12 +314,38 @@ TEST(WorkerPool, UnreachableRemoteWorkerFailsToStart) {
       << pool.losses()[0].detail;
 }
 
+// A master that gives up on a job (deadline) and reconnects finds the
+// remote worker still running it: the worker answers "busy" instead of
+// queueing the job behind the abandoned one, so the loss is data at once.
+TEST(WorkerPool, RemoteWorkerStillRunningAnAbandonedJobAnswersBusy) {
+  test::ListeningWorker far(kCoproc, "g4", "remote-secret");
+  SupervisionParams p;
+  p.min_deadline_ms = 300;
+  p.deadline_margin = 1;
+  p.max_attempts = 2;
+  WorkerPool pool(kCoproc, {"g4"}, p);
+  pool.setRemote(0, far.endpoint(), tokenOf(far));
+  pool.start();
+  JobRequest slow = echo(0, "slow", 3000);            // held 3 s ...
+  slow.expected_host = std::chrono::milliseconds(0);  // ... deadline 0.3 s
+  const auto out = pool.run({slow});
+  ASSERT_EQ(out[0].losses.size(), 1u);
+  EXPECT_EQ(out[0].losses[0].cause, LossCause::kDeadline);
+  EXPECT_EQ(out[0].attempts, 2);
+  ASSERT_TRUE(out[0].completed);  // the second attempt was answered, at once
+  EXPECT_EQ(out[0].result.status, coproc::JobStatus::kRejected);
+  EXPECT_NE(out[0].result.error.find("busy"), std::string::npos) << out[0].result.error;
+  EXPECT_LT(out[0].host_ms, 1500);
+}
+
 TEST(WorkerPool, MalformedRemoteEndpointIsRejected) {
   WorkerPool pool(kCoproc, {"g4"});
   for (const char* bad : {"unix:/tmp/x", "tcp://host", "tcp://:7400", "tcp://host:0",
                           "tcp://host:99999", "tcp://host:12a"})
     EXPECT_THROW(pool.setRemote(0, bad, "t"), InputError) << bad;
   EXPECT_THROW(pool.setRemote(0, "tcp://127.0.0.1:7400", ""), InputError);
+  EXPECT_THROW(pool.setRemote(0, "tcp://[::1:7400", "t"), InputError);
+  EXPECT_NO_THROW(pool.setRemote(0, "tcp://[::1]:7400", "t"));  // IPv6 in brackets
 }
 
 }  // namespace

@@ -27,8 +27,9 @@ namespace ftsim::test {
 
 class ListeningWorker {
  public:
-  /// Starts the worker for `processor`, expecting `token`; waits (up to 5 s)
-  /// for its port line. Throws std::runtime_error when it does not come up.
+  /// Starts the worker for `processor`, expecting `token`; waits (up to 30 s,
+  /// for loaded hosts) for its port line. Throws std::runtime_error, leaving
+  /// nothing behind, when it does not come up.
   ListeningWorker(const std::string& coproc, const std::string& processor, const std::string& token,
                   std::vector<std::string> extra_args = {}) {
     static int instance = 0;
@@ -50,9 +51,13 @@ class ListeningWorker {
     argv.push_back(nullptr);
     const int rc = posix_spawn(&pid_, argv[0], &fa, nullptr, argv.data(), environ);
     posix_spawn_file_actions_destroy(&fa);
-    if (rc != 0) throw std::runtime_error("cannot spawn " + coproc);
+    if (rc != 0) {
+      pid_ = 0;
+      cleanUp();
+      throw std::runtime_error("cannot spawn " + coproc);
+    }
     const std::string prefix = "listening on tcp://127.0.0.1:";
-    for (int i = 0; i < 500 && port_ == 0; ++i) {
+    for (int i = 0; i < 3000 && port_ == 0; ++i) {
       const std::string text = readFile(out);
       const auto at = text.find(prefix);
       if (at != std::string::npos && text.find('\n', at) != std::string::npos)
@@ -60,16 +65,12 @@ class ListeningWorker {
       else
         std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
-    if (port_ == 0) throw std::runtime_error("the listening worker printed no port");
-  }
-  ~ListeningWorker() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGKILL);
-      ::waitpid(pid_, nullptr, 0);
+    if (port_ == 0) {
+      cleanUp();
+      throw std::runtime_error("the listening worker printed no port");
     }
-    std::error_code ec;
-    std::filesystem::remove_all(dir_, ec);
   }
+  ~ListeningWorker() { cleanUp(); }
   ListeningWorker(const ListeningWorker&) = delete;
   ListeningWorker& operator=(const ListeningWorker&) = delete;
 
@@ -82,6 +83,16 @@ class ListeningWorker {
   std::string stderrText() const { return readFile((dir_ / "err").string()); }
 
  private:
+  void cleanUp() {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGKILL);
+      ::waitpid(pid_, nullptr, 0);
+      pid_ = 0;
+    }
+    std::error_code ec;
+    std::filesystem::remove_all(dir_, ec);
+  }
+
   std::filesystem::path dir_;
   pid_t pid_ = 0;
   std::uint16_t port_ = 0;

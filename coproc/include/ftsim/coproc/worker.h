@@ -45,7 +45,8 @@ constexpr int kWorkerExitProtocol = 3;  ///< the master sent a bad frame
 /// Runs the worker until it should exit; returns the exit code.
 int runWorker(const WorkerOptions& options);
 
-/// A TCP address written tcp://HOST:PORT (HOST a name or an IPv4 address).
+/// A TCP address written tcp://HOST:PORT (HOST a name, an IPv4 address or
+/// an IPv6 one in brackets, tcp://[::1]:7400).
 struct TcpEndpoint {
   std::string host;
   std::uint16_t port = 0;

@@ -85,7 +85,7 @@ std::string_view toString(LossCause c);
 
 struct LossEvent {
   int slot = 0;
-  pid_t pid = 0;
+  pid_t pid = 0;  ///< the spawned worker's pid; 0 for a remote slot
   LossCause cause = LossCause::kEof;
   std::string detail;
 };
@@ -152,8 +152,11 @@ class WorkerPool {
   std::vector<JobOutcome> run(std::vector<JobRequest> jobs);
 
   int size() const;
-  /// The worker's pid (on its own host for a remote slot); 0 while it has none.
+  /// The spawned worker's pid; 0 while it has none and always for a remote
+  /// slot (whose pid belongs to another host: never signal it).
   pid_t pid(int slot) const;
+  /// The pid a remote slot's worker gave in its hello (on its own host).
+  std::int64_t remotePid(int slot) const;
   /// tcp://HOST:PORT of a remote slot, "" for a spawned one.
   std::string endpoint(int slot) const;
   const std::string& processor(int slot) const;
