@@ -232,6 +232,17 @@ struct CycleResult {
   Bytes stereo_body, gestalt_body;
 };
 
+// One job through the computer, timed; a job without an accepted result
+// ends the run.
+void runJob(rh_proc::JobComputer& computer, JobKind kind, const Bytes& body, JobTiming& timing,
+            const char* what) {
+  const auto t = Clock::now();
+  timing.decision = computer.run(kind, body);
+  timing.computer_ms = msSince(t);
+  if (!timing.decision.accepted)
+    fail(std::string("the ") + what + " job produced no accepted result");
+}
+
 CycleResult runCycle(rh_proc::JobComputer& computer, const CycleInputs& in) {
   CycleResult r;
   const double c0 = cpuMs();
@@ -239,19 +250,13 @@ CycleResult runCycle(rh_proc::JobComputer& computer, const CycleInputs& in) {
   auto t = Clock::now();
   r.stereo_body = coproc::encode(coproc::StereoJob{in.stereo, in.left, in.right, in.models});
   r.codec_ms += msSince(t);
-  t = Clock::now();
-  r.stereo.decision = computer.run(JobKind::kStereo, r.stereo_body);
-  r.stereo.computer_ms = msSince(t);
-  if (!r.stereo.decision.accepted) fail("the stereo job produced no accepted result");
+  runJob(computer, JobKind::kStereo, r.stereo_body, r.stereo, "stereo");
   t = Clock::now();
   const coproc::StereoJobResult sr = coproc::decodeStereoResult(*r.stereo.decision.accepted);
   r.gestalt_body =
       coproc::encode(coproc::GestaltJob{in.gestalt, in.map, sr.points, in.estimate, in.goal});
   r.codec_ms += msSince(t);
-  t = Clock::now();
-  r.gestalt.decision = computer.run(JobKind::kGestalt, r.gestalt_body);
-  r.gestalt.computer_ms = msSince(t);
-  if (!r.gestalt.decision.accepted) fail("the GESTALT job produced no accepted result");
+  runJob(computer, JobKind::kGestalt, r.gestalt_body, r.gestalt, "GESTALT");
   t = Clock::now();
   const nav::GestaltOutput go = coproc::decodeGestaltResult(*r.gestalt.decision.accepted);
   r.codec_ms += msSince(t);

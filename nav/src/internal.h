@@ -89,7 +89,8 @@ class MapFrame {
   /// The plain scalar reference.
   void binScalar(std::span<const Eigen::Vector3f> points, PointBins& out) const;
   /// Whether this build has a vector kernel, and that kernel (bit-identical
-  /// to binScalar: the same float operations in the same order).
+  /// to binScalar: the same float operations in the same order; binScalar
+  /// itself where there is none).
   static bool hasVectorKernel();
   void binVector(std::span<const Eigen::Vector3f> points, PointBins& out) const;
 

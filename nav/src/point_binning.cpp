@@ -147,10 +147,7 @@ void MapFrame::binVector(std::span<const Eigen::Vector3f> points, PointBins& out
 #endif
 
 void MapFrame::bin(std::span<const Eigen::Vector3f> points, PointBins& out) const {
-  if (hasVectorKernel())
-    binVector(points, out);
-  else
-    binScalar(points, out);
+  binVector(points, out);  // the reference itself where this build has no vector kernel
 }
 
 }  // namespace ftsim::nav::detail

@@ -2,13 +2,8 @@
 // without the token is refused and logged; one with it gets the hello,
 // heartbeat answers and job results.
 #include <gtest/gtest.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 
 #include <boost/asio.hpp>
-#include <filesystem>
-#include <fstream>
 #include <thread>
 
 #include "ftsim/base/file_io.h"
@@ -29,9 +24,6 @@ class TcpWorker : public ::testing::Test {
   void SetUp() override {
     worker_ = std::make_unique<test::ListeningWorker>(FTSIM_BINARY_DIR "/bin/ftsim-coproc",
                                                       "pentium3-500", "s3cret-token");
-    dir_ = worker_->dir();
-    pid_ = worker_->pid();
-    port_ = worker_->port();
   }
 
   // Sends one frame and reads frames until one of `want` arrives (or EOF).
@@ -53,16 +45,13 @@ class TcpWorker : public ::testing::Test {
   }
 
   std::unique_ptr<test::ListeningWorker> worker_;
-  std::filesystem::path dir_;
-  pid_t pid_ = 0;
-  std::uint16_t port_ = 0;
   Bytes buf_;
   asio::io_context io_;
 };
 
 TEST_F(TcpWorker, PeerWithoutTheTokenIsRefusedAndLogged) {
   tcp::socket s(io_);
-  s.connect({asio::ip::make_address("127.0.0.1"), port_});
+  s.connect({asio::ip::make_address("127.0.0.1"), worker_->port()});
   const auto reply =
       exchange(s, {MessageType::kAuth, 0, encode(Auth{"guess"})}, MessageType::kAuthResult);
   ASSERT_TRUE(reply);
@@ -73,12 +62,12 @@ TEST_F(TcpWorker, PeerWithoutTheTokenIsRefusedAndLogged) {
   buf_.clear();
   EXPECT_FALSE(readUntil(s, MessageType::kHello));
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  EXPECT_NE(readFile((dir_ / "err").string()).find("refused peer 127.0.0.1"), std::string::npos);
+  EXPECT_NE(worker_->stderrText().find("refused peer 127.0.0.1"), std::string::npos);
 }
 
 TEST_F(TcpWorker, PeerThatSkipsAuthIsRefused) {
   tcp::socket s(io_);
-  s.connect({asio::ip::make_address("127.0.0.1"), port_});
+  s.connect({asio::ip::make_address("127.0.0.1"), worker_->port()});
   const auto reply =
       exchange(s, {MessageType::kHeartbeat, 0, encode(Heartbeat{1})}, MessageType::kAuthResult);
   ASSERT_TRUE(reply);
@@ -87,13 +76,13 @@ TEST_F(TcpWorker, PeerThatSkipsAuthIsRefused) {
 
 TEST_F(TcpWorker, MasterWithTheTokenGetsHelloHeartbeatsAndResults) {
   tcp::socket s(io_);
-  s.connect({asio::ip::make_address("127.0.0.1"), port_});
+  s.connect({asio::ip::make_address("127.0.0.1"), worker_->port()});
   asio::write(s, asio::buffer(encodeFrame({MessageType::kAuth, 0, encode(Auth{"s3cret-token"})})));
   const auto hello = readUntil(s, MessageType::kHello);
   ASSERT_TRUE(hello);
   const Hello h = decodeHello(hello->payload);
   EXPECT_EQ(h.processor, "pentium3-500");
-  EXPECT_EQ(h.pid, pid_);
+  EXPECT_EQ(h.pid, worker_->pid());
   const auto ack =
       exchange(s, {MessageType::kHeartbeat, 0, encode(Heartbeat{41})}, MessageType::kHeartbeatAck);
   ASSERT_TRUE(ack);
@@ -109,7 +98,7 @@ TEST_F(TcpWorker, MasterWithTheTokenGetsHelloHeartbeatsAndResults) {
 
 TEST_F(TcpWorker, BadFrameDropsTheConnection) {
   tcp::socket s(io_);
-  s.connect({asio::ip::make_address("127.0.0.1"), port_});
+  s.connect({asio::ip::make_address("127.0.0.1"), worker_->port()});
   Bytes junk = encodeFrame({MessageType::kAuth, 0, encode(Auth{"s3cret-token"})});
   junk[0] = 'X';  // bad magic
   asio::write(s, asio::buffer(junk));

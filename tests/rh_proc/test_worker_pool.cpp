@@ -8,7 +8,6 @@
 #include <thread>
 
 #include "ftsim/base/errors.h"
-#include "ftsim/base/file_io.h"
 #include "ftsim/rh_proc/worker_pool.h"
 #include "listening_worker.h"
 
@@ -230,16 +229,10 @@ TEST(WorkerPool, BadJobIsRejectedByTheWorkerNotFatal) {
 namespace ftsim::rh_proc {
 namespace {
 
-std::string tokenOf(const test::ListeningWorker& w) {
-  std::string t = readFile(w.tokenFile());
-  while (!t.empty() && t.back() == '\n') t.pop_back();
-  return t;
-}
-
 TEST(WorkerPool, RemoteWorkerIsConnectedAuthenticatedAndRunsJobs) {
   test::ListeningWorker far(kCoproc, "g4", "remote-secret");
   WorkerPool pool(kCoproc, {"g4", "g4"});  // slot 0 spawned, slot 1 remote
-  pool.setRemote(1, far.endpoint(), tokenOf(far));
+  pool.setRemote(1, far.endpoint(), far.token());
   pool.start();
   EXPECT_EQ(pool.remotePid(1), far.pid());  // from its hello
   EXPECT_EQ(pool.pid(1), 0);                // not ours to signal
@@ -260,7 +253,7 @@ TEST(WorkerPool, RemoteWorkerIsConnectedAuthenticatedAndRunsJobs) {
 TEST(WorkerPool, LostRemoteWorkerIsReconnectedAndTheJobResent) {
   test::ListeningWorker far(kCoproc, "g4", "remote-secret");
   WorkerPool pool(kCoproc, {"g4"}, {}, corruptFirstConnection());
-  pool.setRemote(0, far.endpoint(), tokenOf(far));
+  pool.setRemote(0, far.endpoint(), far.token());
   expectResentOnceAfterACorruptedFrame(pool);  // two connections, no new process
   ASSERT_EQ(pool.losses().size(), 1u);
   EXPECT_EQ(pool.losses()[0].cause, LossCause::kEof);  // the worker dropped the bad frame's link
@@ -292,7 +285,7 @@ TEST(WorkerPool, RemoteWorkerRefusesAWrongToken) {
 TEST(WorkerPool, RemoteWorkerOfAnotherProcessorIsNotUsed) {
   test::ListeningWorker far(kCoproc, "x86", "remote-secret");
   WorkerPool pool(kCoproc, {"g4"});
-  pool.setRemote(0, far.endpoint(), tokenOf(far));
+  pool.setRemote(0, far.endpoint(), far.token());
   EXPECT_THROW(pool.start(), std::runtime_error);
   ASSERT_FALSE(pool.losses().empty());
   EXPECT_NE(pool.losses()[0].detail.find("is a x86 worker"), std::string::npos)
@@ -324,7 +317,7 @@ TEST(WorkerPool, RemoteWorkerStillRunningAnAbandonedJobAnswersBusy) {
   p.deadline_margin = 1;
   p.max_attempts = 2;
   WorkerPool pool(kCoproc, {"g4"}, p);
-  pool.setRemote(0, far.endpoint(), tokenOf(far));
+  pool.setRemote(0, far.endpoint(), far.token());
   pool.start();
   JobRequest slow = echo(0, "slow", 3000);            // held 3 s ...
   slow.expected_host = std::chrono::milliseconds(0);  // ... deadline 0.3 s

@@ -31,7 +31,8 @@ class ListeningWorker {
   /// for loaded hosts) for its port line. Throws std::runtime_error, leaving
   /// nothing behind, when it does not come up.
   ListeningWorker(const std::string& coproc, const std::string& processor, const std::string& token,
-                  std::vector<std::string> extra_args = {}) {
+                  std::vector<std::string> extra_args = {})
+      : token_(token) {
     static int instance = 0;
     dir_ = std::filesystem::temp_directory_path() /
            ("ftsim_tcpw_" + std::to_string(::getpid()) + "_" + std::to_string(instance++));
@@ -77,6 +78,7 @@ class ListeningWorker {
   pid_t pid() const { return pid_; }
   std::uint16_t port() const { return port_; }
   std::string endpoint() const { return "tcp://127.0.0.1:" + std::to_string(port_); }
+  const std::string& token() const { return token_; }
   std::string tokenFile() const { return (dir_ / "token").string(); }
   const std::filesystem::path& dir() const { return dir_; }
   /// What the worker logged so far.
@@ -93,6 +95,7 @@ class ListeningWorker {
     std::filesystem::remove_all(dir_, ec);
   }
 
+  std::string token_;
   std::filesystem::path dir_;
   pid_t pid_ = 0;
   std::uint16_t port_ = 0;
