@@ -11,10 +11,6 @@
 //                       eyes, shadows incl. the rover's, noise) in that yard,
 //                       the rig's ray tables and the renderer (its shadow map
 //                       for the sun) built beforehand, once per rig / scenario.
-//   render_pair_512_scalar_walk  the same pair with every ray walking the
-//                       terrain on its own (render-param vector-walk off), and
-//                       the ratio of the two: the vector walk's gain, in the
-//                       same run (both give the same images, bit for bit).
 //   render_pair_512_nav the same for the 45° mast navigation pair.
 //   renderer_setup      StereoRenderer construction: the terrain shadow map.
 //   build_rays_512      building one 512 × 512 CAHVORE rig (two ray tables).
@@ -30,7 +26,6 @@
 #include <functional>
 #include <iostream>
 #include <string>
-#include <utility>
 #include <vector>
 
 #include "ftsim/base/json.h"
@@ -61,57 +56,30 @@ double cpuMs() {
   return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
-struct Samples {
-  std::vector<double> ms, cpu;  // wall and process CPU time per repetition
-};
-
-void timeOnce(const std::function<void()>& f, Samples& s) {
-  const auto t0 = Clock::now();
-  const double c0 = cpuMs();
-  f();
-  s.cpu.push_back(cpuMs() - c0);
-  s.ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
-}
-
-// Prints the case; returns its median [ms].
-double report(const char* name, const Samples& s, bool json) {
-  const double med = quantile(s.ms, 0.5);
+void measure(const char* name, int reps, bool json, const std::function<void()>& f) {
+  f();  // warm-up
+  std::vector<double> ms, cpu;
+  for (int i = 0; i < reps; ++i) {
+    const auto t0 = Clock::now();
+    const double c0 = cpuMs();
+    f();
+    cpu.push_back(cpuMs() - c0);
+    ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+  }
+  const double med = quantile(ms, 0.5);
   if (json)
     std::cout << ftsim::JsonLine()
                      .add("case", name)
                      .add("ms", med)
-                     .add("p10_ms", quantile(s.ms, 0.1))
-                     .add("p90_ms", quantile(s.ms, 0.9))
-                     .add("cpu_ms", quantile(s.cpu, 0.5))
-                     .add("reps", static_cast<int>(s.ms.size()))
+                     .add("p10_ms", quantile(ms, 0.1))
+                     .add("p90_ms", quantile(ms, 0.9))
+                     .add("cpu_ms", quantile(cpu, 0.5))
+                     .add("reps", reps)
               << "\n";
   else
-    std::printf("%-28s %10.2f ms   [%.2f - %.2f]   cpu %.2f ms\n", name, med, quantile(s.ms, 0.1),
-                quantile(s.ms, 0.9), quantile(s.cpu, 0.5));
+    std::printf("%-22s %10.2f ms   [%.2f - %.2f]   cpu %.2f ms\n", name, med, quantile(ms, 0.1),
+                quantile(ms, 0.9), quantile(cpu, 0.5));
   std::fflush(stdout);
-  return med;
-}
-
-double measure(const char* name, int reps, bool json, const std::function<void()>& f) {
-  f();  // warm-up
-  Samples s;
-  for (int i = 0; i < reps; ++i) timeOnce(f, s);
-  return report(name, s, json);
-}
-
-// Two cases timed in turn, repetition by repetition, so that the drifts of a
-// shared host fall on both alike; returns their medians [ms].
-std::pair<double, double> measurePair(const char* name_a, const std::function<void()>& a,
-                                      const char* name_b, const std::function<void()>& b, int reps,
-                                      bool json) {
-  a();  // warm-up
-  b();
-  Samples sa, sb;
-  for (int i = 0; i < reps; ++i) {
-    timeOnce(a, sa);
-    timeOnce(b, sb);
-  }
-  return {report(name_a, sa, json), report(name_b, sb, json)};
 }
 
 }  // namespace
@@ -153,31 +121,11 @@ int main(int argc, char** argv) {
   const ftsim::vision::Pose pose =
       settle(scene.terrain(), rover, sc.start[0], sc.start[1], sc.startYaw());
   std::uint64_t frame = 0;
-  // The peer: the same pair with every ray walked on its own (the scalar
-  // reference of the vector walk; the same images).
-  RenderParams one_by_one;
-  one_by_one.vector_walk = false;
-  const StereoRenderer scalar_renderer(scene, rover, one_by_one, sc.sun);
-  const auto render_with = [&](const StereoRenderer& r) {
-    return [&] {
-      const StereoFrame f = r.render(haz, pose, frame++);
-      volatile int v = f.left.image.at<unsigned char>(0, 0);
-      (void)v;
-    };
-  };
-  const auto [vector_ms, scalar_ms] =
-      measurePair("render_pair_512", render_with(renderer), "render_pair_512_scalar_walk",
-                  render_with(scalar_renderer), reps, json);
-  const bool vector = scene.terrain().hasVectorMarch();
-  if (json)
-    std::cout << ftsim::JsonLine()
-                     .add("case", "render_pair_512_vector_over_scalar_walk")
-                     .add("ratio", vector_ms / scalar_ms)
-                     .add("vector_walk_available", vector)
-              << "\n";
-  else
-    std::printf("%-22s %10.3f    (vector walk: %s)\n", "  vector/scalar walk",
-                vector_ms / scalar_ms, vector ? "AVX-512" : "unavailable here, both scalar");
+  measure("render_pair_512", reps, json, [&] {
+    const StereoFrame f = renderer.render(haz, pose, frame++);
+    volatile int v = f.left.image.at<unsigned char>(0, 0);
+    (void)v;
+  });
   measure("render_pair_512_nav", reps, json, [&] {
     const StereoFrame f = renderer.render(nav, pose, frame++);
     volatile int v = f.left.image.at<unsigned char>(0, 0);

@@ -108,7 +108,6 @@ world:                    # the simulated rover (ground truth; GESTALT's rover m
     body-albedo: 0.5
     max-range: 100        # [m] longer rays see the sky
     shadow-bias: 0.002    # [m]
-    vector-walk: true     # eight rays at once where the CPU has AVX-512 (same images)
   cameras:                # stereo pairs, rover frame
     front-haz:            # CAHVORE 120 deg, 10 cm baseline, 0.5 m high, 45 deg down
       model: cahvore

@@ -3,9 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <opencv2/core.hpp>
-#include <utility>
 
 #include "ftsim/vision/pose.h"
 #include "ftsim/world/camera_rig.h"
@@ -148,28 +146,6 @@ TEST(Render, SameSeedRendersIdenticallyAndTheFrameSelectsTheNoise) {
   EXPECT_FALSE(equalImages(f1.left.image, f3.left.image));  // other noise
   EXPECT_EQ(std::memcmp(f1.left.range.data, f3.left.range.data, f1.left.range.total() * 4), 0);
   EXPECT_FALSE(equalImages(f1.left.image, f1.right.image));
-}
-
-// The vector walk (eight rays at a time, AVX-512) and the scalar one give the
-// same images and ranges, byte for byte, for both kinds of pair.
-TEST(Render, VectorWalkRendersTheSameBytesAsTheScalarWalk) {
-  const Scene s = Scene::generate(testing::rockyYard(4.0, 0.19), 24);
-  const RoverParams rover;
-  RenderParams scalar;
-  scalar.vector_walk = false;
-  const StereoRenderer rv(s, rover, RenderParams{}, SunParams{});
-  const StereoRenderer rs(s, rover, scalar, SunParams{});
-  for (const CameraMountParams& m : {frontHazardMount(), frontNavMount()}) {
-    const StereoRig rig("pair", smallMount(m, 160, 128), rover);
-    const Pose pose{1.1, 1.7, s.terrain().height(1.1, 1.7), 0, 0, 0.35};
-    const StereoFrame a = rv.render(rig, pose, 2), b = rs.render(rig, pose, 2);
-    for (const auto& [va, vb] : {std::pair{&a.left, &b.left}, std::pair{&a.right, &b.right}}) {
-      EXPECT_TRUE(equalImages(va->image, vb->image));
-      ASSERT_EQ(va->range.total(), vb->range.total());
-      EXPECT_EQ(std::memcmp(va->range.data, vb->range.data, va->range.total() * 4), 0);
-    }
-  }
-  if (!s.terrain().hasVectorMarch()) GTEST_SKIP() << "no AVX-512 here: both walks were scalar";
 }
 
 TEST(Render, GaussianNoiseHasTheConfiguredSigma) {

@@ -1,10 +1,8 @@
 // Terrain: generation, the min/max block levels, ray casting and shadows.
 #include <gtest/gtest.h>
 
-#include <bit>
 #include <cmath>
 #include <cstring>
-#include <vector>
 
 #include "ftsim/world/random.h"
 #include "ftsim/world/scene.h"
@@ -177,97 +175,6 @@ TEST(Terrain, OccludedAgreesWithTheRayCast) {
   }
   EXPECT_GT(blocked, kRays / 10);
   EXPECT_GE(same, kRays * 99 / 100);
-}
-
-// castRays against castRay, ray by ray, to the bit: the vector walk must be
-// the scalar walk. Rays of every kind: from above and beside the yard, steep,
-// grazing, upwards, along the grid axes, starting on cell edges, known clear
-// for part of their length (as the renderer's tile cones give), ending short.
-std::vector<Terrain::RayQuery> hostileRays(const Terrain& t, std::uint64_t seed, int n) {
-  Rng rng(seed);
-  const double w = t.heights().width(), l = t.heights().length(), c = t.heights().cell();
-  std::vector<Terrain::RayQuery> qs;
-  for (int k = 0; k < n; ++k) {
-    Terrain::RayQuery q;
-    const int kind = k % 8;
-    q.origin = Vec3(rng.uniform(-0.3 * w, 1.3 * w), rng.uniform(-0.3 * l, 1.3 * l),
-                    rng.uniform(t.minHeight() - 0.05, t.maxHeight() + 1.0));
-    if (kind == 1)  // exactly on a cell corner
-      q.origin.head<2>() = Vec2(std::round(q.origin.x() / c) * c, std::round(q.origin.y() / c) * c);
-    const double az = rng.uniform(0, 2 * std::numbers::pi);
-    const double el = kind == 2   ? rng.uniform(0.05, 3) * kDeg   // grazing
-                      : kind == 3 ? rng.uniform(-20, 0) * kDeg    // upwards
-                                  : rng.uniform(3, 89.9) * kDeg;  // downwards
-    q.dir = Vec3(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), -std::sin(el));
-    if (kind == 4) q.dir = Vec3(rng.uniform(-1, 1) < 0 ? -0.6 : 0.6, 0, -0.8);  // along x
-    if (kind == 5) q.dir = Vec3(0, rng.uniform(-1, 1) < 0 ? -0.6 : 0.6, -0.8);  // along y
-    if (kind == 6) q.dir = Vec3(0, 0, -1);                                      // straight down
-    if (kind == 7) q.dir = Vec3(std::cos(az), std::sin(az), 0);                 // level
-    q.t_max = rng.uniform(0, 1) < 0.2 ? rng.uniform(0, 0.05) : rng.uniform(0.1, 40);
-    // Known clear: none, or part of the way to the true hit (a valid hint).
-    const RayHit h = t.castRay(q.origin, q.dir, q.t_max);
-    const double f = rng.uniform(0, 1);
-    q.t_clear = f < 0.3 || !h.hit() ? 0 : f * h.t;
-    q.start_level = f < 0.6 ? 0 : static_cast<int>(rng.uniform(0, t.levels() + 3));
-    qs.push_back(q);
-  }
-  return qs;
-}
-
-void expectCastRaysMatchCastRay(const Terrain& t, std::span<const Terrain::RayQuery> qs) {
-  std::vector<RayHit> hits(qs.size());
-  t.castRays(qs, hits);
-  for (std::size_t i = 0; i < qs.size(); ++i) {
-    const Terrain::RayQuery& q = qs[i];
-    const RayHit ref = t.castRay(q.origin, q.dir, q.t_max, q.t_clear, q.start_level);
-    ASSERT_EQ(std::bit_cast<std::uint64_t>(hits[i].t), std::bit_cast<std::uint64_t>(ref.t))
-        << "ray " << i << " of " << qs.size() << ": " << hits[i].t << " vs " << ref.t;
-    ASSERT_EQ(hits[i].inside, ref.inside) << i;
-    for (int a = 0; a < 3; ++a)
-      ASSERT_EQ(std::bit_cast<std::uint64_t>(hits[i].point[a]),
-                std::bit_cast<std::uint64_t>(ref.point[a]))
-          << i;
-  }
-}
-
-TEST(Terrain, CastRaysMatchesCastRayBitForBit) {
-  YardParams oblong = testing::rockyYard(3.0, 0.3);  // not square: rows and columns differ
-  oblong.terrain.length = 2.2;
-  const Scene rocky = Scene::generate(oblong, 21);
-  const Scene sloped = Scene::generate(testing::flatYard(2.0, 12, 40), 22);
-  for (const Scene* s : {&rocky, &sloped}) {
-    const Terrain& t = s->terrain();
-    const std::vector<Terrain::RayQuery> qs = hostileRays(t, 7, 4000);
-    int hits = 0;
-    for (const auto& q : qs) hits += t.castRay(q.origin, q.dir, q.t_max).hit();
-    EXPECT_GT(hits, 1000);  // most of the walks end on the ground
-    expectCastRaysMatchCastRay(t, qs);
-    // Batch sizes around the eight lanes, and empty.
-    for (std::size_t n : {0, 1, 7, 8, 9, 17})
-      expectCastRaysMatchCastRay(t, std::span<const Terrain::RayQuery>(qs).first(n));
-  }
-  if (!rocky.terrain().hasVectorMarch())
-    GTEST_SKIP() << "this CPU has no AVX-512: castRays ran the scalar walk";
-}
-
-// A rendered row's rays, as StereoRenderer casts them (tile clearances).
-TEST(Terrain, CastRaysMatchesCastRayOnARenderedView) {
-  const Scene s = Scene::generate(testing::rockyYard(4.0, 0.19), 23);
-  const Terrain& t = s.terrain();
-  std::vector<Terrain::RayQuery> qs;
-  const Vec3 o(1.0, 1.2, t.height(1.0, 1.2) + 0.5);
-  for (int y = 0; y < 64; ++y)
-    for (int x = 0; x < 64; ++x) {
-      const double az = (x - 32) * 1.5 * kDeg + 0.4, el = (y - 10) * 1.0 * kDeg;
-      Terrain::RayQuery q;
-      q.origin = o;
-      q.dir = Vec3(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), -std::sin(el));
-      q.t_max = 30;
-      q.t_clear = t.coneClearance(o, q.dir, 0, 0.01, 30).t;
-      if (!std::isfinite(q.t_clear)) q.t_clear = 0;
-      qs.push_back(q);
-    }
-  expectCastRaysMatchCastRay(t, qs);
 }
 
 TEST(ShadowMap, AgreesWithShadowRaysAtTheSamples) {

@@ -235,24 +235,15 @@ void StereoRenderer::renderRow(const Frame& f, const CameraRays& cr, const TileC
   Cast* const cs = casts.data();
   const Terrain& terrain = scene_->terrain();
   const double max_range = params_.max_range;
-  // The row's rays go to the terrain as one batch (walked several at once).
-  thread_local std::vector<Terrain::RayQuery> queries;
-  thread_local std::vector<RayHit> hits;
-  thread_local std::vector<int> pixel;
-  queries.clear();
-  pixel.clear();
   for (int x = 0; x < w; ++x) {
     const CameraRays::Ray& e = row[x];
     Cast& c = cs[x];
     if (!(e.ifov >= 0)) continue;
+    const Vec3 o = f.rot * Vec3(e.ox, e.oy, e.oz) + f.pos;
     c.d = f.rot * Vec3(e.dx, e.dy, e.dz);
-    queries.push_back({f.rot * Vec3(e.ox, e.oy, e.oz) + f.pos, c.d,
-                       std::min(static_cast<double>(e.body_t), max_range), clear[x / kTile].t});
-    pixel.push_back(x);
+    const TileClearance& tc = clear[x / kTile];
+    c.hit = terrain.castRay(o, c.d, std::min(static_cast<double>(e.body_t), max_range), tc.t, 0);
   }
-  hits.resize(queries.size());
-  terrain.castRays(queries, hits, params_.vector_walk);
-  for (std::size_t k = 0; k < hits.size(); ++k) cs[pixel[k]].hit = hits[k];
   // Normals and the sun's incidence.
   for (int x = 0; x < w; ++x) {
     Cast& c = cs[x];

@@ -5,7 +5,6 @@
 #include <cmath>
 
 #include "ftsim/base/check.h"
-#include "terrain_march.h"
 
 namespace ftsim::world {
 namespace {
@@ -157,8 +156,7 @@ Terrain::Terrain(Heightfield heights, GroundPlane outside)
   // The 3 × 3 neighbourhood max of every block, level by level (separable).
   hi3_all_.resize(hi_all_.size());
   for (std::size_t l = 1; l < lnx_.size(); ++l) {
-    const std::size_t w = static_cast<std::size_t>(lnx_[l]),
-                      hgt = static_cast<std::size_t>(lny_[l]);
+    const std::size_t w = static_cast<std::size_t>(lnx_[l]), hgt = static_cast<std::size_t>(lny_[l]);
     const float* src = hi_all_.data() + loff_[l];
     float* dst = hi3_all_.data() + loff_[l];
     std::vector<float> rows(w * hgt);
@@ -534,39 +532,32 @@ RayHit Terrain::castRay(const Vec3& o, const Vec3& d, double t_max) const {
   return hit;
 }
 
-struct Terrain::CastSpan {
-  Vec3 inv_d;
-  double t0 = 0, t1 = 0;  // the walk's stretch of the ray
-  double tp = kInf;       // the plane outside, if the ray starts outside the grid's box
-  bool from_inside = false;
-  bool walk = false;  // false: the grid cannot be hit
-};
-
-void Terrain::castSpan(const Vec3& o, const Vec3& d, double t_max, double t_clear,
-                       CastSpan& s) const {
+RayHit Terrain::castRay(const Vec3& o, const Vec3& d, double t_max, double t_clear,
+                        int start_level) const {
   FTSIM_CHECK(o.allFinite() && d.allFinite(), "castRay needs a finite ray");
+  RayHit hit;
   const double w = hf_.width(), l = hf_.length();
   // From inside the grid's box the ray meets the plane outside only after
   // leaving the box: the plane is needed only when the grid has no hit.
-  s.from_inside = o.x() >= 0 && o.y() >= 0 && o.x() <= w && o.y() <= l;
-  s.tp = s.from_inside ? kInf : planeHit(o, d, t_max);
+  const bool from_inside = o.x() >= 0 && o.y() >= 0 && o.x() <= w && o.y() <= l;
+  const double tp = from_inside ? kInf : planeHit(o, d, t_max);
   // The grid's box in x and y and z ≤ zmax, as clipToGrid.
-  const Vec3& inv_d = s.inv_d = inverse(d);
-  double t0 = std::max(0.0, t_clear), t1 = std::min(t_max, s.tp);
+  const Vec3 inv_d = inverse(d);
+  double t0 = std::max(0.0, t_clear), t1 = std::min(t_max, tp);
   bool clear = true;
   if (d.x() != 0) {
     const double ta = (0 - o.x()) * inv_d.x(), tb = (w - o.x()) * inv_d.x();
     t0 = std::max(t0, std::min(ta, tb));
     t1 = std::min(t1, std::max(ta, tb));
   } else {
-    clear = s.from_inside || (o.x() >= 0 && o.x() <= w);
+    clear = from_inside || (o.x() >= 0 && o.x() <= w);
   }
   if (d.y() != 0) {
     const double ta = (0 - o.y()) * inv_d.y(), tb = (l - o.y()) * inv_d.y();
     t0 = std::max(t0, std::min(ta, tb));
     t1 = std::min(t1, std::max(ta, tb));
   } else {
-    clear = clear && (s.from_inside || (o.y() >= 0 && o.y() <= l));
+    clear = clear && (from_inside || (o.y() >= 0 && o.y() <= l));
   }
   if (d.z() < 0) {
     t0 = std::max(t0, (zmax_ - o.z()) * inv_d.z());
@@ -575,86 +566,16 @@ void Terrain::castSpan(const Vec3& o, const Vec3& d, double t_max, double t_clea
   } else {
     clear = clear && !(o.z() > zmax_);
   }
-  s.t0 = t0;
-  s.t1 = t1;
-  s.walk = clear && t0 <= t1;
-}
-
-RayHit Terrain::castFinish(const Vec3& o, const Vec3& d, double t_max, const CastSpan& s,
-                           double tg) const {
-  RayHit hit;
+  const double tg =
+      clear && t0 <= t1 ? march<false>(o, d, inv_d, t0, t1, start_level, kFineCells) : kInf;
   if (tg < kInf) {
     hit.t = tg;
     hit.inside = true;
   } else {
-    hit.t = s.from_inside ? planeHit(o, d, t_max) : s.tp;
+    hit.t = from_inside ? planeHit(o, d, t_max) : tp;
   }
   if (hit.hit()) hit.point = o + hit.t * d;
   return hit;
-}
-
-RayHit Terrain::castRay(const Vec3& o, const Vec3& d, double t_max, double t_clear,
-                        int start_level) const {
-  CastSpan s;
-  castSpan(o, d, t_max, t_clear, s);
-  const double tg =
-      s.walk ? march<false>(o, d, s.inv_d, s.t0, s.t1, start_level, kFineCells) : kInf;
-  return castFinish(o, d, t_max, s, tg);
-}
-
-bool Terrain::hasVectorMarch() const {
-  return detail::vectorMarchUsable(levels(), hf_.samples().size(), hi_all_.size());
-}
-
-void Terrain::castRays(std::span<const RayQuery> queries, std::span<RayHit> hits,
-                       bool vector) const {
-  FTSIM_CHECK(hits.size() == queries.size(), "castRays needs one hit per query");
-  if (!vector || !hasVectorMarch()) {
-    for (std::size_t i = 0; i < queries.size(); ++i) {
-      const RayQuery& q = queries[i];
-      hits[i] = castRay(q.origin, q.dir, q.t_max, q.t_clear, q.start_level);
-    }
-    return;
-  }
-  // The spans first, then every walk in the vector lanes, then the hits.
-  thread_local std::vector<CastSpan> spans;
-  thread_local std::vector<int> job_of;
-  thread_local detail::MarchBatch batch;
-  spans.resize(queries.size());
-  job_of.resize(queries.size());
-  batch.reset(queries.size());
-  const double cell = hf_.cell(), inv_cell = inv_cell_;
-  for (std::size_t i = 0; i < queries.size(); ++i) {
-    const RayQuery& q = queries[i];
-    CastSpan& s = spans[i];
-    castSpan(q.origin, q.dir, q.t_max, q.t_clear, s);
-    job_of[i] = -1;
-    if (!s.walk) continue;
-    // The quantities march() derives from the ray, in the same arithmetic.
-    const Vec3& o = q.origin;
-    const Vec3& d = q.dir;
-    job_of[i] = batch.add(o.x() * inv_cell, o.y() * inv_cell, o.z(), d.x() * inv_cell,
-                          d.y() * inv_cell, d.z(), d.x() != 0 ? s.inv_d.x() * cell : 1e300,
-                          d.y() != 0 ? s.inv_d.y() * cell : 1e300, s.inv_d.z(), s.t0, s.t1,
-                          std::clamp(q.start_level, 0, levels()));
-  }
-  detail::MarchGrid g;
-  g.heights = hf_.samples().data();
-  g.stride = hf_.nx();
-  g.hi_all = hi_all_.data();
-  g.top = levels();
-  for (std::size_t k = 0; k < lnx_.size(); ++k) {
-    g.lnx[k] = lnx_[k];
-    g.lny[k] = lny_[k];
-    g.loff[k] = static_cast<int>(loff_[k]);
-  }
-  g.fine_cells = kFineCells;
-  detail::marchVector(g, batch);
-  for (std::size_t i = 0; i < queries.size(); ++i) {
-    const RayQuery& q = queries[i];
-    const double tg = job_of[i] < 0 ? kInf : batch.out[static_cast<std::size_t>(job_of[i])];
-    hits[i] = castFinish(q.origin, q.dir, q.t_max, spans[i], tg);
-  }
 }
 
 // The cone's axis c(t) = o + t·a walks the blocks like march(), testing the

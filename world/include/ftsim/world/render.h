@@ -59,7 +59,6 @@ struct RenderParams {
   double body_albedo = 0.5;    ///< albedo of the rover's body
   double max_range = 100.0;    ///< [m] rays longer than this see the sky
   double shadow_bias = 0.002;  ///< [m] shadow rays start this far above the surface
-  bool vector_walk = true;     ///< walk eight rays at once where the CPU has AVX-512
 
   template <class V>
   void visit(V& v) {
@@ -72,8 +71,6 @@ struct RenderParams {
     v("body-albedo", body_albedo, "", "albedo of the rover's own body");
     v("max-range", max_range, "m", "rays longer than this see the sky");
     v("shadow-bias", shadow_bias, "m", "shadow rays start this far above the surface");
-    v("vector-walk", vector_walk, "",
-      "walk eight rays through the terrain at once where the CPU has AVX-512 (the same images)");
   }
   ParamCheck validate() const;
 };

@@ -107,23 +107,6 @@ class Terrain {
   /// t_clear, in blocks of level `start_level`. Same hit as castRay.
   RayHit castRay(const Vec3& origin, const Vec3& dir, double t_max, double t_clear,
                  int start_level) const;
-  /// One ray of a castRays batch: castRay(origin, dir, t_max, t_clear, start_level).
-  struct RayQuery {
-    Vec3 origin = Vec3::Zero(), dir = Vec3::UnitZ();  ///< [m], world frame; dir a unit vector
-    double t_max = 0;                                 ///< [m]
-    double t_clear = 0;                               ///< [m] known clear before this
-    int start_level = 0;                              ///< block level the walk starts at
-  };
-  /// castRay(q.origin, q.dir, q.t_max, q.t_clear, q.start_level) for every query, with
-  /// the same hits bit for bit; where the CPU allows (hasVectorMarch) and
-  /// `vector` is set, eight rays walk the blocks at once. `hits` holds one
-  /// entry per query.
-  void castRays(std::span<const RayQuery> queries, std::span<RayHit> hits,
-                bool vector = true) const;
-  /// Whether castRays walks rays in vector lanes here: the CPU has AVX-512
-  /// and the grid fits the kernel's 32-bit indices and level tables.
-  bool hasVectorMarch() const;
-
   /// Whether the ground blocks origin + t·dir for 0 ≤ t ≤ t_max (early exit).
   bool occluded(const Vec3& origin, const Vec3& dir, double t_max) const;
 
@@ -162,11 +145,6 @@ class Terrain {
   double march(const Vec3& o, const Vec3& d, const Vec3& inv_d, double t_begin, double t_end,
                int start_level, int fine_cells = 0) const;
   double planeHit(const Vec3& o, const Vec3& d, double t_max) const;
-  // castRay from t_clear: the stretch the walk covers, and the hit from its result.
-  struct CastSpan;
-  void castSpan(const Vec3& o, const Vec3& d, double t_max, double t_clear, CastSpan& span) const;
-  RayHit castFinish(const Vec3& o, const Vec3& d, double t_max, const CastSpan& span,
-                    double t_ground) const;
   Vec3 shadingNormalAnywhere(double x, double y) const;
 
   Heightfield hf_;
