@@ -386,8 +386,11 @@ class SocketFloor {
   double cycleMs() {
     const auto t0 = Clock::now();
     for (const auto& [job, result] : sizes_) {
-      for (auto& p : peers_) writeAll(p.master, out_.data(), job);
-      for (auto& p : peers_) readAll(p.master, in_.data(), result);
+      for (auto& p : peers_)
+        if (!whole(::write, p.master, out_.data(), job)) fail("socket floor: a job write failed");
+      for (auto& p : peers_)
+        if (!whole(::read, p.master, in_.data(), result))
+          fail("socket floor: a stand-in worker stopped answering");
     }
     return msSince(t0);
   }
@@ -398,18 +401,12 @@ class SocketFloor {
     std::thread thread;
     Bytes in;
   };
-  static bool writeAll(int fd, const std::uint8_t* p, std::size_t n) {
+  // ::read or ::write (`io`) until all n bytes have moved; false on an
+  // error or a closed peer.
+  template <class Io, class Byte>
+  static bool whole(Io io, int fd, Byte* p, std::size_t n) {
     while (n > 0) {
-      const ssize_t k = ::write(fd, p, n);
-      if (k <= 0) return false;
-      p += k;
-      n -= static_cast<std::size_t>(k);
-    }
-    return true;
-  }
-  static bool readAll(int fd, std::uint8_t* p, std::size_t n) {
-    while (n > 0) {
-      const ssize_t k = ::read(fd, p, n);
+      const ssize_t k = io(fd, p, n);
       if (k <= 0) return false;
       p += k;
       n -= static_cast<std::size_t>(k);
@@ -419,7 +416,9 @@ class SocketFloor {
   void serve(Peer& p) {
     for (;;)
       for (const auto& [job, result] : sizes_)
-        if (!readAll(p.peer, p.in.data(), job) || !writeAll(p.peer, out_.data(), result)) return;
+        if (!whole(::read, p.peer, p.in.data(), job) ||
+            !whole(::write, p.peer, out_.data(), result))
+          return;
   }
   std::vector<std::pair<std::size_t, std::size_t>> sizes_;
   std::array<Peer, 2> peers_;

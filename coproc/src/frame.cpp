@@ -1,5 +1,6 @@
 #include "ftsim/coproc/frame.h"
 
+#include <bit>
 #include <cstring>
 
 #include "ftsim/coproc/crc32c.h"
@@ -56,23 +57,9 @@ std::string_view toString(FrameError e) {
   return "?";
 }
 
-Bytes encodeFrame(const Frame& frame) {
-  Encoder e;
-  e.put<std::uint32_t>(kFrameMagic);
-  e.put<std::uint16_t>(kProtocolVersion);
-  e.put<std::uint16_t>(static_cast<std::uint16_t>(frame.type));
-  e.put<std::uint64_t>(frame.job_id);
-  e.put<std::uint32_t>(static_cast<std::uint32_t>(frame.payload.size()));
-  e.put<std::uint32_t>(crc32c(frame.payload));
-  Bytes out = e.take();
-  // One copy of the payload, without zero-filling its bytes first.
-  out.reserve(kHeaderSize + frame.payload.size());
-  out.insert(out.end(), frame.payload.begin(), frame.payload.end());
-  return out;
-}
-
 std::array<std::uint8_t, kHeaderSize> encodeHeader(MessageType type, std::uint64_t job_id,
                                                    std::uint32_t payload_len, std::uint32_t crc) {
+  static_assert(std::endian::native == std::endian::little, "little-endian hosts only");
   std::array<std::uint8_t, kHeaderSize> h{};
   auto put = [&h](std::size_t at, auto v) { std::memcpy(h.data() + at, &v, sizeof(v)); };
   put(0, kFrameMagic);
@@ -84,19 +71,28 @@ std::array<std::uint8_t, kHeaderSize> encodeHeader(MessageType type, std::uint64
   return h;
 }
 
-Bytes encodeFrame(MessageType type, std::uint64_t job_id, const MessageParts& parts) {
-  Encoder e;
-  e.put<std::uint32_t>(kFrameMagic);
-  e.put<std::uint16_t>(kProtocolVersion);
-  e.put<std::uint16_t>(static_cast<std::uint16_t>(type));
-  e.put<std::uint64_t>(job_id);
-  e.put<std::uint32_t>(static_cast<std::uint32_t>(parts.size()));
-  e.put<std::uint32_t>(parts.crc);
-  Bytes out = e.take();
-  out.reserve(kHeaderSize + parts.size());
-  out.insert(out.end(), parts.head.begin(), parts.head.end());
-  out.insert(out.end(), parts.body->begin(), parts.body->end());
+namespace {
+// Header and payload pieces as one frame: one copy of each piece, without
+// zero-filling the frame first.
+template <class... Pieces>
+Bytes joinFrame(const std::array<std::uint8_t, kHeaderSize>& header, const Pieces&... pieces) {
+  Bytes out(header.begin(), header.end());
+  out.reserve(kHeaderSize + (pieces.size() + ...));
+  (out.insert(out.end(), pieces.begin(), pieces.end()), ...);
   return out;
+}
+}  // namespace
+
+Bytes encodeFrame(const Frame& frame) {
+  return joinFrame(
+      encodeHeader(frame.type, frame.job_id, static_cast<std::uint32_t>(frame.payload.size()),
+                   crc32c(frame.payload)),
+      frame.payload);
+}
+
+Bytes encodeFrame(MessageType type, std::uint64_t job_id, const MessageParts& parts) {
+  return joinFrame(encodeHeader(type, job_id, static_cast<std::uint32_t>(parts.size()), parts.crc),
+                   parts.head, *parts.body);
 }
 
 HeaderResult parseHeader(std::span<const std::uint8_t> bytes, std::uint32_t max_payload) {
