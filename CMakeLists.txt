@@ -31,12 +31,15 @@ pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 
 # Libraries, lowest first: dependencies point one way (DESIGN.md) ------------
 add_subdirectory(base)
+add_subdirectory(timing)
 add_subdirectory(vision)
 add_subdirectory(world)
 add_subdirectory(nav)
 add_subdirectory(voter)
 add_subdirectory(coproc)
 add_subdirectory(rh_proc)
+add_subdirectory(experiments)
+add_subdirectory(app)
 
 if(FTSIM_BUILD_BENCH)
   find_package(benchmark REQUIRED)

@@ -1,6 +1,10 @@
-# ftsim::base — header-only foundations every library may use: invariant
-# checks (a bug aborts) and the parameter-struct conventions (a bad value is a
-# ParamError naming its key). No third-party dependencies.
-add_library(ftsim_base INTERFACE)
-add_library(ftsim::base ALIAS ftsim_base)
-target_include_directories(ftsim_base INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# ftsim::base — foundations every library may use: invariant checks (a bug
+# aborts), the parameter-struct conventions (a bad value is a ParamError naming
+# its key), their YAML binding (load, dump, help), JSON output helpers, file
+# I/O that never leaves a half-written file, and the seeded random source every
+# random choice flows from. Depends on no other ftsim library.
+ftsim_library(base
+  SOURCES
+    src/param_yaml.cpp
+    src/random.cpp
+  PUBLIC_DEPS yaml-cpp)

@@ -35,6 +35,7 @@
 #include <vector>
 
 #include "ftsim/base/json.h"
+#include "ftsim/coproc/job_kinds.h"
 #include "ftsim/nav/gestalt.h"
 #include "ftsim/rh_proc/traverse.h"
 

@@ -6,9 +6,10 @@ ftsim_library(coproc
     src/crc32c.cpp
     src/frame.cpp
     src/jobs.cpp
+    src/job_kinds.cpp
     src/nav_jobs.cpp
     src/worker.cpp
-  PUBLIC_DEPS ftsim::base ftsim::vision ftsim::nav Boost::headers Threads::Threads
+  PUBLIC_DEPS ftsim::base ftsim::timing ftsim::vision ftsim::nav ftsim::voter Boost::headers Threads::Threads
   PRIVATE_DEPS spdlog::spdlog)
 
 add_executable(ftsim-coproc src/worker_main.cpp)

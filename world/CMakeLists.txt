@@ -7,7 +7,6 @@ ftsim_library(world
     src/camera_rig.cpp
     src/image_io.cpp
     src/map.cpp
-    src/random.cpp
     src/render.cpp
     src/rover.cpp
     src/scenario.cpp

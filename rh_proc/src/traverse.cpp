@@ -70,76 +70,10 @@ JobDecision InProcessComputer::run(coproc::JobKind kind, const coproc::Bytes& bo
 }
 
 JobDecision PolicyComputer::run(coproc::JobKind kind, const coproc::Bytes& body) {
-  return runRedundant(
-      params_, runner_, kind, body,
-      [kind](const coproc::Bytes& a, const coproc::Bytes& b) { return tolerantAgree(kind, a, b); });
-}
-
-ParamCheck ToleranceParams::validate() const {
-  return firstError({checkPositive("points-eps", points_eps_m),
-                     checkPositive("map-rel-eps", map_rel_eps),
-                     checkRange("max-bad-fraction", max_bad_fraction, 0.0, 1.0)});
-}
-
-namespace {
-template <class T>
-std::span<const std::uint8_t> asBytes(const std::vector<T>& v) {
-  return {reinterpret_cast<const std::uint8_t*>(v.data()), v.size() * sizeof(T)};
-}
-std::vector<float> flatten(const std::vector<Eigen::Vector3f>& p) {
-  std::vector<float> f;
-  f.reserve(3 * p.size());
-  for (const auto& q : p) f.insert(f.end(), {q.x(), q.y(), q.z()});
-  return f;
-}
-std::vector<float> moments(const nav::MapState& m) {
-  std::vector<float> f;
-  f.reserve(10 * m.moments.size());
-  for (const auto& c : m.moments)
-    f.insert(f.end(), {float(c.n), float(c.sx), float(c.sy), float(c.sz), float(c.sxx),
-                       float(c.syy), float(c.szz), float(c.sxy), float(c.sxz), float(c.syz)});
-  return f;
-}
-}  // namespace
-
-bool tolerantAgree(coproc::JobKind kind, const coproc::Bytes& a, const coproc::Bytes& b,
-                   const ToleranceParams& t) {
-  try {
-    if (kind == coproc::JobKind::kStereo) {
-      const auto ra = coproc::decodeStereoResult(a), rb = coproc::decodeStereoResult(b);
-      const auto fa = flatten(ra.points), fb = flatten(rb.points);
-      voter::ResultView va, vb;
-      va.exact.push_back({"pixels", asBytes(ra.pixels)});
-      vb.exact.push_back({"pixels", asBytes(rb.pixels)});
-      va.approx.push_back({"points", fa, t.points_eps_m, 0, t.max_bad_fraction});
-      vb.approx.push_back({"points", fb, t.points_eps_m, 0, t.max_bad_fraction});
-      return !voter::compare(va, vb);
-    }
-    if (kind == coproc::JobKind::kGestalt) {
-      const auto ga = coproc::decodeGestaltResult(a), gb = coproc::decodeGestaltResult(b);
-      const auto ma = moments(ga.map), mb = moments(gb.map);
-      voter::ResultView va, vb;
-      // The decision, field by field (structs have padding).
-      auto decision = [](const nav::GestaltOutput& g) {
-        coproc::Encoder e;
-        e.put<std::uint32_t>(g.chosen);
-        e.put<std::uint8_t>(static_cast<std::uint8_t>(g.command.kind));
-        e.put<double>(g.command.curvature);
-        e.put<double>(g.command.length);
-        e.put<double>(g.command.turn);
-        return e.take();
-      };
-      const coproc::Bytes da = decision(ga), db = decision(gb);
-      va.exact = {{"decision", da}};
-      vb.exact = {{"decision", db}};
-      va.approx.push_back({"map", ma, 1e-9, t.map_rel_eps, t.max_bad_fraction});
-      vb.approx.push_back({"map", mb, 1e-9, t.map_rel_eps, t.max_bad_fraction});
-      return !voter::compare(va, vb);
-    }
-  } catch (const coproc::DecodeError&) {
-    return false;  // an undecodable result agrees with nothing
-  }
-  return a == b;
+  return runRedundant(params_, runner_, kind, body,
+                      [kind](const coproc::Bytes& a, const coproc::Bytes& b) {
+                        return coproc::tolerantAgree(kind, a, b);
+                      });
 }
 
 std::string_view toString(TraverseEnd e) {
@@ -158,50 +92,6 @@ std::string_view toString(TraverseEnd e) {
       return "arrived-off-goal";
   }
   return "?";
-}
-
-WorkVector workOf(const vision::StereoWorkCounts& w) {
-  WorkVector v;
-  auto add = [&](Row r, std::int64_t n) {
-    if (n > 0) v.add(r, static_cast<double>(n));
-  };
-  add(Row::kBoxFilter, w.box_filtered_pixels);
-  add(Row::kDog, w.prefiltered_pixels);
-  add(Row::kRectification, w.rectified_pixels);
-  add(Row::kPreprocessing, w.preprocessed_pixels);
-  add(Row::kCorrelation, w.correlations);
-  add(Row::kBlob, w.blob_filtered_pixels);
-  add(Row::kXyzMap, w.triangulated_points);
-  return v;
-}
-
-WorkVector workOf(const nav::GestaltWorkCounts& w) {
-  WorkVector v;
-  v.add(Row::kInit, static_cast<double>(w.grid_cells));
-  // Putting points into the map frame is part of adding them to the grid.
-  v.add(Row::kAddToGrid, static_cast<double>(w.xyz_points));
-  // Planes are fitted at useful cells, each merging a rover-sized patch.
-  v.add(Row::kFitPlanes, static_cast<double>(w.useful_cells),
-        static_cast<double>(w.patch_cells_merged));
-  // Hazard tests per analysed cell, and the step test's scan of the patch of
-  // every useful cell (the reference algorithm scans it before it knows
-  // whether the plane is valid).
-  v.add(Row::kTraversability, static_cast<double>(w.cells_analysed),
-        static_cast<double>(w.patch_cells_merged));
-  v.add(Row::kArcCreation, static_cast<double>(w.arc_cells));
-  v.add(Row::kPathVotes, static_cast<double>(w.arc_cells_voted));
-  return v;
-}
-
-WorkVector workOfResult(coproc::JobKind kind, const coproc::Bytes& result) {
-  switch (kind) {
-    case coproc::JobKind::kStereo:
-      return workOf(coproc::decodeStereoResult(result).work);
-    case coproc::JobKind::kGestalt:
-      return workOf(coproc::decodeGestaltResult(result).work);
-    default:
-      return {};
-  }
 }
 
 struct Traverse::State {

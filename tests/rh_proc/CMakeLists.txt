@@ -1,30 +1,5 @@
-ftsim_test(test_rh_proc_config
-  SOURCES
-    test_config.cpp
-    test_cli.cpp
-  DEPS ftsim::rh_proc)
-ftsim_test(test_rh_proc_time SOURCES test_event_queue.cpp test_job_timing.cpp DEPS ftsim::rh_proc)
+ftsim_test(test_rh_proc_time SOURCES test_job_timing.cpp DEPS ftsim::rh_proc)
 ftsim_test(test_rh_proc_workers SOURCES test_worker_pool.cpp test_redundancy.cpp DEPS ftsim::rh_proc)
 add_dependencies(test_rh_proc_workers ftsim-coproc)
 target_include_directories(test_rh_proc_workers PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
-ftsim_test(test_rh_proc_traverse SOURCES test_traverse.cpp DEPS ftsim::rh_proc)
-ftsim_test(test_rh_proc_throughput SOURCES test_throughput.cpp DEPS ftsim::rh_proc)
-add_dependencies(test_rh_proc_throughput ftsim-coproc)
-target_include_directories(test_rh_proc_throughput PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
-
-# End-to-end runs of the real binary (pipes and exit codes).
-set(navcam ${PROJECT_SOURCE_DIR}/../shared/data/mars/NRB_701383954RAS_F0933408NCAM00200M1.cahvor)
-add_test(NAME cli.camera_project_pipe
-  COMMAND sh -c "printf '3.953083 0.737269 0\\n0.95 0.74 -10\\n' | $<TARGET_FILE:ftsim> camera project --model ${navcam}")
-set_tests_properties(cli.camera_project_pipe PROPERTIES
-  PASS_REGULAR_EXPRESSION "^[0-9.]+ [0-9.]+\nnan nan\n$")
-add_test(NAME cli.camera_unproject_pipe
-  COMMAND sh -c "printf '512 512\\n' | $<TARGET_FILE:ftsim> camera unproject --model ${navcam}")
-set_tests_properties(cli.camera_unproject_pipe PROPERTIES
-  PASS_REGULAR_EXPRESSION "^0.9530830+[0-9]* 0.73726[0-9]+ -1.83989 0.6[0-9]+ -0.1[0-9]+ 0.7[0-9]+\n$")
-add_test(NAME cli.camera_project_bad_line_exits_2
-  COMMAND sh -c "printf '1 2 3\\n1 2\\n' | $<TARGET_FILE:ftsim> camera project --model ${navcam}; test $? -eq 2")
-add_test(NAME cli.main_job_default_config
-  COMMAND $<TARGET_FILE:ftsim> camera check --config ${PROJECT_SOURCE_DIR}/configs/default.yaml
-  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(cli.main_job_default_config PROPERTIES PASS_REGULAR_EXPRESSION "result +PASS")
+ftsim_test(test_rh_proc_traverse SOURCES test_traverse.cpp DEPS ftsim::rh_proc ftsim::app)

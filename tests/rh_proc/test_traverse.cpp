@@ -6,12 +6,13 @@
 
 #include <cmath>
 
+#include "ftsim/app/config.h"
 #include "ftsim/base/errors.h"
 #include "ftsim/coproc/nav_jobs.h"
-#include "ftsim/rh_proc/config.h"
 #include "ftsim/rh_proc/traverse.h"
 
 namespace ftsim::rh_proc {
+using namespace app;  // NOLINT
 namespace {
 
 // A sparse Phoenix-like field (k = 0.02) along the default 17 m diagonal.

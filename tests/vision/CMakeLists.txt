@@ -15,5 +15,5 @@ ftsim_test(test_vision_stereo
 # for the log-line check.
 ftsim_test(test_vision_stereo_cli
   SOURCES test_stereo_cli.cpp
-  DEPS ftsim::rh_proc opencv_imgcodecs)
+  DEPS ftsim::app opencv_imgcodecs)
 add_dependencies(test_vision_stereo_cli ftsim)

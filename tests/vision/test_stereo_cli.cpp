@@ -10,13 +10,13 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
+#include "ftsim/app/cli.h"
 #include "ftsim/base/file_io.h"
-#include "ftsim/rh_proc/cli.h"
 #include "ftsim/vision/camera_model_io.h"
 #include "ftsim/vision/disparity_io.h"
 #include "stereo_synth.h"
 
-namespace ftsim::rh_proc {
+namespace ftsim::app {
 namespace {
 
 namespace fs = std::filesystem;
@@ -187,4 +187,4 @@ TEST_F(StereoCli, ColourInputIsConvertedWithALogLine) {
 }
 
 }  // namespace
-}  // namespace ftsim::rh_proc
+}  // namespace ftsim::app

@@ -14,4 +14,4 @@ ftsim_test(test_world_cli
   SOURCES
     test_scenarios.cpp
     test_cmd_world.cpp
-  DEPS ftsim::rh_proc ftsim::world)
+  DEPS ftsim::app ftsim::world)

@@ -8,11 +8,11 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
+#include "ftsim/app/cli.h"
 #include "ftsim/base/file_io.h"
-#include "ftsim/rh_proc/cli.h"
 #include "ftsim/world/image_io.h"
 
-namespace ftsim::rh_proc {
+namespace ftsim::app {
 namespace {
 
 using ::testing::HasSubstr;
@@ -150,4 +150,4 @@ TEST_F(WorldCli, HelpDoesNotNeedTheRequiredOptions) {
 }
 
 }  // namespace
-}  // namespace ftsim::rh_proc
+}  // namespace ftsim::app

@@ -6,9 +6,9 @@
 #include <filesystem>
 #include <fstream>
 
+#include "ftsim/app/config.h"
 #include "ftsim/base/errors.h"
-#include "ftsim/rh_proc/config.h"
-#include "ftsim/rh_proc/param_yaml.h"
+#include "ftsim/base/param_yaml.h"
 #include "ftsim/world/scenario.h"
 #include "ftsim/world/scene.h"
 
@@ -24,7 +24,7 @@ TEST(Scenarios, EveryShippedScenarioLoadsAndValidates) {
   int n = 0;
   for (const auto& e : fs::directory_iterator(kConfigs + "scenarios")) {
     if (e.path().extension() != ".yaml") continue;
-    const ScenarioParams s = rh_proc::loadParams<ScenarioParams>(e.path().string());
+    const ScenarioParams s = ftsim::loadParams<ScenarioParams>(e.path().string());
     EXPECT_FALSE(s.validate()) << e.path();
     EXPECT_EQ(s.name, e.path().stem().string());
     EXPECT_FALSE(s.description.empty());
@@ -35,7 +35,7 @@ TEST(Scenarios, EveryShippedScenarioLoadsAndValidates) {
 
 TEST(Scenarios, APathfinderTraverseOfAbout17Metres) {
   const ScenarioParams s =
-      rh_proc::loadParams<ScenarioParams>(kConfigs + "scenarios/pathfinder_17m.yaml");
+      ftsim::loadParams<ScenarioParams>(kConfigs + "scenarios/pathfinder_17m.yaml");
   EXPECT_EQ(s.site, Site::kPathfinder);
   EXPECT_NEAR(std::hypot(s.goal[0] - s.start[0], s.goal[1] - s.start[1]), 17.0, 0.5);
   EXPECT_DOUBLE_EQ(yardFor(s).rocks.abundance, 0.19);
@@ -65,7 +65,7 @@ TEST(Scenarios, BadFilesAreRejectedNamingTheKey) {
     const std::string path = (dir / "s.yaml").string();
     std::ofstream(path) << text;
     try {
-      rh_proc::loadParams<ScenarioParams>(path);
+      ftsim::loadParams<ScenarioParams>(path);
     } catch (const ConfigError& e) {
       return std::string(e.what());
     }
@@ -82,8 +82,8 @@ TEST(Scenarios, BadFilesAreRejectedNamingTheKey) {
 TEST(Sites, EachSiteFileRestatesItsPreset) {
   for (const auto& n : enumNames(Site{})) {
     const std::string path = kConfigs + "sites/" + std::string(n.name) + ".yaml";
-    const YardParams from_file = rh_proc::loadParams<YardParams>(path);
-    EXPECT_EQ(rh_proc::dumpParams(from_file), rh_proc::dumpParams(sitePreset(n.value))) << path;
+    const YardParams from_file = ftsim::loadParams<YardParams>(path);
+    EXPECT_EQ(ftsim::dumpParams(from_file), ftsim::dumpParams(sitePreset(n.value))) << path;
   }
   EXPECT_DOUBLE_EQ(sitePreset(Site::kPathfinder).rocks.abundance, 0.19);
   EXPECT_DOUBLE_EQ(sitePreset(Site::kGusev).rocks.abundance, 0.05);
@@ -92,17 +92,17 @@ TEST(Sites, EachSiteFileRestatesItsPreset) {
 }
 
 TEST(WorldConfig, TheWorldSectionIsPartOfTheConfig) {
-  const rh_proc::Config c = rh_proc::loadConfig(
+  const app::Config c = app::loadConfig(
       std::nullopt, {"world.slip.slip-base=0.07", "world.cameras.front-nav.width=256"});
   EXPECT_DOUBLE_EQ(c.world.slip.slip_base, 0.07);
   EXPECT_EQ(c.world.cameras.front_nav.width, 256);
   EXPECT_DOUBLE_EQ(c.world.rover.length, 1.04);
-  EXPECT_THROW(rh_proc::loadConfig(std::nullopt, {"world.rover.wheel-radius=0.9"}), ConfigError);
-  EXPECT_THROW(rh_proc::loadConfig(std::nullopt, {"world.cameras.front-haz.model=fisheye"}),
+  EXPECT_THROW(app::loadConfig(std::nullopt, {"world.rover.wheel-radius=0.9"}), ConfigError);
+  EXPECT_THROW(app::loadConfig(std::nullopt, {"world.cameras.front-haz.model=fisheye"}),
                ConfigError);
   // A field of view the distortion cannot cover is rejected, naming the pair.
   try {
-    rh_proc::loadConfig(std::nullopt, {"world.cameras.front-nav.radial=[0, -2, 0]"});
+    app::loadConfig(std::nullopt, {"world.cameras.front-nav.radial=[0, -2, 0]"});
     ADD_FAILURE() << "no error";
   } catch (const ConfigError& e) {
     EXPECT_THAT(e.what(), HasSubstr("world.cameras.front-nav.radial"));

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "ftsim/world/random.h"
+#include "ftsim/base/random.h"
 #include "ftsim/world/scene.h"
 #include "ftsim/world/terrain.h"
 #include "world_fixtures.h"

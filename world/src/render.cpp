@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "ftsim/base/check.h"
-#include "ftsim/world/random.h"
+#include "ftsim/base/random.h"
 
 namespace ftsim::world {
 namespace {

@@ -7,7 +7,7 @@
 #include <numbers>
 
 #include "ftsim/base/check.h"
-#include "ftsim/world/random.h"
+#include "ftsim/base/random.h"
 
 namespace ftsim::world {
 namespace {

@@ -16,11 +16,19 @@
 #include <vector>
 
 #include "ftsim/base/params.h"
-#include "ftsim/rh_proc/event_queue.h"
-#include "ftsim/rh_proc/processor_model.h"
 #include "ftsim/rh_proc/redundancy.h"
+#include "ftsim/timing/event_queue.h"
+#include "ftsim/timing/processor_model.h"
 
 namespace ftsim::rh_proc {
+
+using timing::BusParams;
+using timing::EventPriority;
+using timing::EventQueue;
+using timing::ProcessorModel;
+using timing::Row;
+using timing::Tick;
+using timing::WorkVector;
 
 /// The master's own costs per job (besides digesting, which is per byte and
 /// comes from the master's processor model).

@@ -34,9 +34,10 @@
 #include <vector>
 
 #include "ftsim/base/params.h"
+#include "ftsim/coproc/job_kinds.h"
 #include "ftsim/coproc/nav_jobs.h"
 #include "ftsim/nav/gestalt_params.h"
-#include "ftsim/rh_proc/processor_model.h"
+#include "ftsim/rh_proc/job_timing.h"
 #include "ftsim/rh_proc/redundancy.h"
 #include "ftsim/vision/stereo_params.h"
 #include "ftsim/world/scenario.h"
@@ -115,26 +116,6 @@ class PolicyComputer : public JobComputer {
   RedundancyParams params_;
   ReplicaRunner& runner_;
 };
-
-/// Tolerant agreement of two results of one job kind, for heterogeneous
-/// co-processors: the GESTALT chosen arc and command exactly, the map and
-/// the range points within an epsilon (voter::compare).
-struct ToleranceParams {
-  double points_eps_m = 0.01;      ///< [m] range point coordinates
-  double map_rel_eps = 1e-4;       ///< relative, map moment sums
-  double max_bad_fraction = 0.01;  ///< of elements allowed outside epsilon
-
-  template <class V>
-  void visit(V& v) {
-    v("points-eps", points_eps_m, "m", "range points agree within this; > 0");
-    v("map-rel-eps", map_rel_eps, "", "map moment sums agree within this relative error; > 0");
-    v("max-bad-fraction", max_bad_fraction, "",
-      "fraction of elements allowed beyond epsilon; 0..1");
-  }
-  ParamCheck validate() const;
-};
-bool tolerantAgree(coproc::JobKind kind, const coproc::Bytes& a, const coproc::Bytes& b,
-                   const ToleranceParams& tolerance = {});
 
 /// One job of a cycle, as the master saw it.
 struct JobRecord {
@@ -228,11 +209,5 @@ class Traverse {
   struct State;
   std::unique_ptr<State> s_;
 };
-
-/// The work of one accepted result, per timing row.
-WorkVector workOf(const vision::StereoWorkCounts& w);
-WorkVector workOf(const nav::GestaltWorkCounts& w);
-/// The work of a job's result body (decodes it); empty for a failed one.
-WorkVector workOfResult(coproc::JobKind kind, const coproc::Bytes& result);
 
 }  // namespace ftsim::rh_proc

@@ -51,8 +51,8 @@
 #include <vector>
 
 #include "ftsim/base/params.h"
+#include "ftsim/base/random.h"
 #include "ftsim/vision/pose.h"
-#include "ftsim/world/random.h"
 #include "ftsim/world/scene.h"
 
 namespace ftsim::world {

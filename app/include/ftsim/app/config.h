@@ -1,0 +1,87 @@
+// The configuration of one ftsim run: every module's parameter struct under
+// its section key, loaded once from YAML (plus --set overrides), validated
+// once, then passed by const reference. Immutable after load; thread-safe to
+// read.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ftsim/base/params.h"
+#include "ftsim/experiments/throughput.h"
+#include "ftsim/nav/gestalt_params.h"
+#include "ftsim/rh_proc/traverse.h"
+#include "ftsim/rh_proc/worker_pool.h"
+#include "ftsim/vision/stereo_params.h"
+#include "ftsim/world/world_params.h"
+
+namespace ftsim::app {
+
+using coproc::ToleranceParams;
+using experiments::ArchitectureResult;
+using experiments::ThroughputParams;
+using rh_proc::CycleRecord;
+using rh_proc::CycleView;
+using rh_proc::SupervisionParams;
+using rh_proc::Traverse;
+using rh_proc::TraverseEnd;
+using rh_proc::TraverseParams;
+using rh_proc::TraverseSummary;
+
+/// The camera-model self-check (`ftsim camera check`), run on a real model.
+struct CameraCheckParams {
+  /// Camera model file in the JPL text format.
+  std::string model = "../shared/data/mars/NRB_701383954RAS_F0933408NCAM00200M1.cahvor";
+  double grid_step = 4.0;       ///< [px] spacing of the round-trip pixel grid, > 0
+  double max_roundtrip = 1e-6;  ///< [px] largest allowed project∘unproject error, > 0
+  double max_jacobian_rel =
+      1e-5;                  ///< largest allowed relative Jacobian error vs central differences
+  double probe_ahead = 3.0;  ///< [m] ground point this far ahead of the camera must image, > 0
+
+  template <class V>
+  void visit(V& v) {
+    v("model", model, "", "camera model file (JPL CAHV/CAHVOR/CAHVORE text)");
+    v("grid-step", grid_step, "px", "spacing of the round-trip pixel grid; > 0");
+    v("max-roundtrip", max_roundtrip, "px", "largest allowed project(unproject(x)) - x; > 0");
+    v("max-jacobian-rel", max_jacobian_rel, "",
+      "largest allowed relative error of the analytic Jacobian; > 0");
+    v("probe-ahead", probe_ahead, "m",
+      "a ground point this far ahead of the camera must image; > 0");
+  }
+  ParamCheck validate() const;
+};
+
+struct Config {
+  CameraCheckParams camera_check;
+  vision::StereoParams stereo;
+  nav::GestaltParams gestalt;
+  world::WorldParams world;
+  TraverseParams traverse;
+  SupervisionParams supervision;
+  ThroughputParams throughput;
+
+  template <class V>
+  void visit(V& v) {
+    v.section("camera-check", camera_check, "camera-model self-check (ftsim camera check)");
+    v.section("stereo", stereo, "the JPL stereo pipeline (seed section 2 steps 1-7; ftsim stereo)");
+    v.section("gestalt", gestalt, "GESTALT navigation (seed Table 1)");
+    v.section("world", world, "the simulated rover: body, slip, cameras, rendering (ground truth)");
+    v.section("traverse", traverse, "the closed navigation loop (ftsim traverse)");
+    v.section("supervision", supervision, "how the master supervises its co-processor workers");
+    v.section("throughput", throughput, "throughput vs redundancy (ftsim throughput)");
+  }
+  /// The first violated constraint, with its full key path.
+  ParamCheck validate() const;
+};
+
+/// Loads and validates a configuration: compiled-in defaults, then the YAML
+/// file (if any), then each `section.key=value` override in order. Throws
+/// ftsim::ConfigError naming the source, key, value and expectation.
+Config loadConfig(const std::optional<std::string>& path,
+                  const std::vector<std::string>& overrides = {});
+
+/// The configuration as commented YAML (a valid input to loadConfig).
+std::string dumpConfig(const Config& config);
+
+}  // namespace ftsim::app

@@ -1,0 +1,56 @@
+#include "ftsim/app/config.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <sstream>
+
+#include "ftsim/base/errors.h"
+#include "ftsim/base/file_io.h"
+#include "ftsim/base/param_yaml.h"
+
+namespace ftsim::app {
+
+using namespace rh_proc;      // NOLINT: the flight software this layer drives
+using namespace timing;       // NOLINT: modelled time
+using namespace experiments;  // NOLINT
+
+ParamCheck CameraCheckParams::validate() const {
+  return firstError({
+      checkThat(!model.empty(), "model", model, "a camera model file path"),
+      checkPositive("grid-step", grid_step),
+      checkPositive("max-roundtrip", max_roundtrip),
+      checkPositive("max-jacobian-rel", max_jacobian_rel),
+      checkPositive("probe-ahead", probe_ahead),
+  });
+}
+
+namespace {
+// Validates each section of the Config with its own validate(), prefixing the
+// section key, so adding a section to Config::visit is all a module needs.
+struct SectionValidator {
+  ParamCheck first;
+  template <class T>
+  void operator()(const char*, T&, const char*, const char*) {}
+  template <class T>
+  void section(const char* key, T& sub, const char*) {
+    if (!first)
+      if (auto e = sub.validate()) first = e->within(key);
+  }
+};
+}  // namespace
+
+ParamCheck Config::validate() const {
+  Config copy = *this;
+  SectionValidator v;
+  copy.visit(v);
+  return v.first;
+}
+
+Config loadConfig(const std::optional<std::string>& path,
+                  const std::vector<std::string>& overrides) {
+  return loadParams<Config>(path, overrides);
+}
+
+std::string dumpConfig(const Config& config) { return dumpParams(config); }
+
+}  // namespace ftsim::app

@@ -1,0 +1,9 @@
+# ftsim::experiments — what users run on the master: throughput-vs-redundancy
+# runs over architectures, the Table 2/3 reference scene, and (next) fault
+# campaigns. Puts the flight software (rh_proc) into the simulated world.
+ftsim_library(experiments
+  SOURCES
+    src/throughput.cpp
+    src/calibration_scene.cpp
+  PUBLIC_DEPS ftsim::rh_proc ftsim::timing ftsim::world
+  PRIVATE_DEPS spdlog::spdlog)
