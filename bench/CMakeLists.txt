@@ -14,6 +14,6 @@ endfunction()
 # Benchmarks (one line each):
 ftsim_bench(stereo_vs_opencv DEPS ftsim::vision opencv_calib3d opencv_imgcodecs opencv_imgproc)
 ftsim_bench(world_render DEPS ftsim::world)
-ftsim_bench(gestalt_cycle DEPS ftsim::nav ftsim::rh_proc benchmark::benchmark)
+ftsim_bench(gestalt_cycle DEPS ftsim::nav ftsim::experiments benchmark::benchmark)
 ftsim_bench(dispatch_overhead DEPS ftsim::experiments)
 add_dependencies(dispatch_overhead ftsim-coproc)

@@ -187,28 +187,35 @@ class Samples {
 
 // Wraps the pool runner to time what happens inside it (the pool's dispatch
 // and wait) apart from what the policy does around it (digests, vote).
-class TimedRunner : public rh_proc::ReplicaRunner {
+class TimedRunner : public rh_proc::ReplicaRunnerWrapper {
  public:
-  explicit TimedRunner(rh_proc::ReplicaRunner& inner) : inner_(inner) {}
-  std::vector<rh_proc::Execution> runOnCoprocessors(JobKind kind, const Bytes& body,
-                                                    const std::vector<int>& slots) override {
+  using ReplicaRunnerWrapper::ReplicaRunnerWrapper;
+  std::vector<rh_proc::Execution> runOnCoprocessors(
+      JobKind kind, std::vector<rh_proc::ReplicaRequest> replicas) override {
     const auto t0 = Clock::now();
-    auto ex = inner_.runOnCoprocessors(kind, body, slots);
+    auto ex = inner_.runOnCoprocessors(kind, std::move(replicas));
     pool_ms += msSince(t0);
     return ex;
   }
-  rh_proc::Execution runOnMaster(JobKind kind, const Bytes& body) override {
+  rh_proc::Execution runOnMaster(JobKind kind, const rh_proc::JobBody& body) override {
     ++master_runs;
     return inner_.runOnMaster(kind, body);
   }
-  int coprocessors() const override { return inner_.coprocessors(); }
 
   double pool_ms = 0;
   int master_runs = 0;
-
- private:
-  rh_proc::ReplicaRunner& inner_;
 };
+
+// The mission clocks the computers run on (modelled time is not what this
+// benchmark measures, but every job runs on one): the master and the two
+// co-processors of the dmr-spatial architecture measured here.
+rh_proc::MissionModels benchModels(int coprocessors) {
+  const auto& procs = experiments::processorsIn(FTSIM_SOURCE_DIR "/configs/processors");
+  rh_proc::MissionModels m;
+  m.master = &procs.at("rad750-133");
+  for (int i = 0; i < coprocessors; ++i) m.coprocessors.push_back(&procs.at("g4-7455-1000"));
+  return m;
+}
 
 // Everything a cycle needs, built once outside the timed loop.
 struct CycleInputs {
@@ -235,29 +242,30 @@ struct CycleResult {
 
 // One job through the computer, timed; a job without an accepted result
 // ends the run.
-void runJob(rh_proc::JobComputer& computer, JobKind kind, const Bytes& body, JobTiming& timing,
-            const char* what) {
+void runJob(rh_proc::JobComputer& computer, rh_proc::Mission& mission, JobKind kind,
+            const Bytes& body, JobTiming& timing, const char* what) {
   const auto t = Clock::now();
-  timing.decision = computer.run(kind, body);
+  timing.decision = computer.run(mission, kind, body);
   timing.computer_ms = msSince(t);
   if (!timing.decision.accepted)
     fail(std::string("the ") + what + " job produced no accepted result");
 }
 
-CycleResult runCycle(rh_proc::JobComputer& computer, const CycleInputs& in) {
+CycleResult runCycle(rh_proc::JobComputer& computer, rh_proc::Mission& mission,
+                     const CycleInputs& in) {
   CycleResult r;
   const double c0 = cpuMs();
   const auto t0 = Clock::now();
   auto t = Clock::now();
   r.stereo_body = coproc::encode(coproc::StereoJob{in.stereo, in.left, in.right, in.models});
   r.codec_ms += msSince(t);
-  runJob(computer, JobKind::kStereo, r.stereo_body, r.stereo, "stereo");
+  runJob(computer, mission, JobKind::kStereo, r.stereo_body, r.stereo, "stereo");
   t = Clock::now();
   const coproc::StereoJobResult sr = coproc::decodeStereoResult(*r.stereo.decision.accepted);
   r.gestalt_body =
       coproc::encode(coproc::GestaltJob{in.gestalt, in.map, sr.points, in.estimate, in.goal});
   r.codec_ms += msSince(t);
-  runJob(computer, JobKind::kGestalt, r.gestalt_body, r.gestalt, "GESTALT");
+  runJob(computer, mission, JobKind::kGestalt, r.gestalt_body, r.gestalt, "GESTALT");
   t = Clock::now();
   const nav::GestaltOutput go = coproc::decodeGestaltResult(*r.gestalt.decision.accepted);
   r.codec_ms += msSince(t);
@@ -489,11 +497,12 @@ int run(const Options& opt) {
   rh_proc::RedundancyParams rp;
   rp.policy = rh_proc::Policy::kDmrSpatial;
   rh_proc::PolicyComputer dmr(rp, timed);
+  rh_proc::Mission master_mission(benchModels(0)), dmr_mission(benchModels(2));
   const int default_threads = cv::getNumThreads();
 
   auto inProcess = [&](const CycleInputs& ci, int threads) {
     cv::setNumThreads(threads);
-    CycleResult r = runCycle(in_process, ci);
+    CycleResult r = runCycle(in_process, master_mission, ci);
     cv::setNumThreads(default_threads);
     return r;
   };
@@ -501,7 +510,7 @@ int run(const Options& opt) {
   auto dmrCycle = [&](const CycleInputs& ci, double* pool_ms, double* worker_cpu_ms) {
     for (int s = 0; s < 2; ++s) worker_cpu0[s] = processCpuMs(pool.pid(s));
     timed.pool_ms = 0;
-    CycleResult r = runCycle(dmr, ci);
+    CycleResult r = runCycle(dmr, dmr_mission, ci);
     *pool_ms = timed.pool_ms;
     *worker_cpu_ms = 0;
     for (int s = 0; s < 2; ++s) *worker_cpu_ms += (processCpuMs(pool.pid(s)) - worker_cpu0[s]) / 2;

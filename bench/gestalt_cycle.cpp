@@ -36,8 +36,8 @@
 
 #include "ftsim/base/json.h"
 #include "ftsim/coproc/job_kinds.h"
+#include "ftsim/experiments/simulated_rover.h"
 #include "ftsim/nav/gestalt.h"
-#include "ftsim/rh_proc/traverse.h"
 
 namespace {
 
@@ -203,7 +203,9 @@ void BM_TraverseCycle(benchmark::State& state) {
   double render = 0, stereo = 0, nav = 0, drive = 0, points = 0;
   for (auto _ : state) {
     state.PauseTiming();
-    ftsim::rh_proc::Traverse t(scenario, world, gestalt, tp, computer);
+    ftsim::experiments::YardTraverse t(
+        scenario, world, gestalt, tp, computer,
+        ftsim::experiments::masterOnlyModels("rad750-133", FTSIM_SOURCE_DIR "/configs/processors"));
     state.ResumeTiming();
     t.run();
     state.PauseTiming();

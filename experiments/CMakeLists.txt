@@ -5,5 +5,6 @@ ftsim_library(experiments
   SOURCES
     src/throughput.cpp
     src/calibration_scene.cpp
+    src/simulated_rover.cpp
   PUBLIC_DEPS ftsim::rh_proc ftsim::timing ftsim::world
   PRIVATE_DEPS spdlog::spdlog)

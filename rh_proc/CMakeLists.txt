@@ -5,7 +5,8 @@ ftsim_library(rh_proc
   SOURCES
     src/worker_pool.cpp
     src/redundancy.cpp
-    src/job_timing.cpp
+    src/mission.cpp
+    src/master_state.cpp
     src/traverse.cpp
   PUBLIC_DEPS ftsim::base ftsim::timing ftsim::vision ftsim::world ftsim::nav ftsim::coproc ftsim::voter
   PRIVATE_DEPS spdlog::spdlog)

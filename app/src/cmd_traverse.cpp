@@ -43,17 +43,29 @@ std::vector<double> parseList(const std::string& text, const char* option) {
   return out;
 }
 
+// The mission clock of `ftsim traverse`: the throughput baseline's master
+// alone (by default the RAD750 at 133 MHz), with the throughput section's
+// acquisition, drive and master costs.
+MissionModels traverseModels(const Config& c) {
+  MissionModels m = masterOnlyModels(c.throughput.baselineMaster(), c.throughput.processors_dir);
+  m.costs = c.throughput.master_costs;
+  m.acquisition_s = c.throughput.acquisition_s;
+  m.drive_s = c.throughput.drive_s;
+  return m;
+}
+
 int runSingle(const CommandContext& ctx, world::ScenarioParams scenario) {
   if (ctx.vm.count("seed")) scenario.seed = ctx.vm["seed"].as<std::uint64_t>();
   if (const auto e = scenario.validate())
     throw ConfigError("scenario: " + e->key + " = '" + e->value + "': expected " + e->expected);
   const std::string out_dir = ctx.vm.count("out-dir") ? ctx.vm["out-dir"].as<std::string>() : "";
-  InProcessComputer computer;
-  Traverse traverse(scenario, ctx.config.world, ctx.config.gestalt, ctx.config.traverse, computer);
+  InProcessComputer computer(ctx.config.throughput.baselineMaster());
+  YardTraverse traverse(scenario, ctx.config.world, ctx.config.gestalt, ctx.config.traverse,
+                        computer, traverseModels(ctx.config));
   spdlog::info("traverse '{}' seed {}: start ({:.2f}, {:.2f}) goal ({:.2f}, {:.2f}), {} rocks",
                scenario.name, scenario.seed, scenario.start[0], scenario.start[1], scenario.goal[0],
                scenario.goal[1], traverse.scene().rocks().size());
-  TraverseWriter writer(out_dir, scenario, ctx.config);
+  TraverseWriter writer(out_dir, scenario, ctx.config, &traverse.scene());
   const TraverseSummary sum = traverse.run([&](const CycleRecord& r, const CycleView* picture) {
     writer.cycle(r, picture);
     if (!ctx.json) ctx.out << formatCycleLine(r) << "\n";
@@ -103,8 +115,9 @@ int runSweep(const CommandContext& ctx, const world::ScenarioParams& base) {
       sc.seed = jobs[j].second;
       TraverseParams tp = ctx.config.traverse;
       tp.picture_every = 0;
-      InProcessComputer computer;
-      Traverse t(sc, ctx.config.world, ctx.config.gestalt, tp, computer);
+      InProcessComputer computer(ctx.config.throughput.baselineMaster());
+      YardTraverse t(sc, ctx.config.world, ctx.config.gestalt, tp, computer,
+                     traverseModels(ctx.config));
       results[j] = t.run();
       std::lock_guard lock(log_mutex);
       spdlog::info("k {:.2f} seed {}: {} after {} cycles", sc.rock_abundance, sc.seed,

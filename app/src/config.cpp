@@ -7,6 +7,7 @@
 #include "ftsim/base/errors.h"
 #include "ftsim/base/file_io.h"
 #include "ftsim/base/param_yaml.h"
+#include "ftsim/world/camera_rig.h"
 
 namespace ftsim::app {
 
@@ -43,7 +44,15 @@ ParamCheck Config::validate() const {
   Config copy = *this;
   SectionValidator v;
   copy.visit(v);
-  return v.first;
+  if (v.first) return v.first;
+  // Across sections: the traverse images through pairs the rover has.
+  std::string list;
+  for (const auto& n : world::CameraRigsParams::names()) list += (list.empty() ? "" : ", ") + n;
+  if (!world.cameras.find(traverse.camera))
+    return ParamError{"traverse.camera", traverse.camera, "one of " + list};
+  if (!traverse.rear_camera.empty() && !world.cameras.find(traverse.rear_camera))
+    return ParamError{"traverse.rear-camera", traverse.rear_camera, "'' or one of " + list};
+  return std::nullopt;
 }
 
 Config loadConfig(const std::optional<std::string>& path,

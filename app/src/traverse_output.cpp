@@ -139,7 +139,7 @@ cv::Mat elevationImage(const CycleView& v) {
   return colour;
 }
 
-cv::Mat goodnessMap(const CycleView& v, const nav::GestaltParams& gp) {
+cv::Mat goodnessMap(const CycleView& v, const nav::GestaltParams& gp, const world::Scene* scene) {
   const nav::MapState& m = v.gestalt.map;
   const int cell = std::max(1, kPanel / std::max(m.xelts, m.yelts));
   cv::Mat img(kPanel, kPanel, CV_8UC3, cv::Scalar(20, 20, 20));
@@ -157,7 +157,7 @@ cv::Mat goodnessMap(const CycleView& v, const nav::GestaltParams& gp) {
     }
   const vision::Pose& est = v.record.estimate_before;
   const nav::GestaltOutput& g = v.gestalt;
-  if (v.scene) {
+  if (scene) {
     // Ground truth: the rocks as they really lie around the rover (their
     // position relative to the true pose, placed at the estimated pose, so
     // odometry drift does not shift them against the rover): blue, taller
@@ -166,7 +166,7 @@ cv::Mat goodnessMap(const CycleView& v, const nav::GestaltParams& gp) {
     const double dyaw = est.yaw - tru.yaw;
     const double c = std::cos(dyaw), sn = std::sin(dyaw);
     const double reach = 0.75 * std::max(m.xelts * m.xstep, m.yelts * m.ystep);
-    for (const world::Rock& r : v.scene->rocks()) {
+    for (const world::Rock& r : scene->rocks()) {
       if (r.height < gp.obst_height / 3) continue;
       const double dx = r.x - tru.x, dy = r.y - tru.y;
       if (std::hypot(dx, dy) > reach) continue;
@@ -204,8 +204,8 @@ cv::Mat goodnessMap(const CycleView& v, const nav::GestaltParams& gp) {
   for (const auto& [dx, dy] : {std::pair{hl, hw}, {hl, -hw}, {-hl, -hw}, {-hl, hw}})
     box.push_back(toPx(est.x + c * dx - s * dy, est.y + s * dx + c * dy));
   cv::polylines(img, box, true, cv::Scalar(255, 200, 0), 2, cv::LINE_AA);
-  title(img, v.scene ? "3 goodness (grey unknown), arcs by vote, true rocks (blue > h)"
-                     : "3 local goodness map (grey unknown), arcs by merged vote");
+  title(img, scene ? "3 goodness (grey unknown), arcs by vote, true rocks (blue > h)"
+                   : "3 local goodness map (grey unknown), arcs by merged vote");
   return img;
 }
 
@@ -378,10 +378,11 @@ std::string cycleCsvRow(const CycleRecord& r) {
   return s;
 }
 
-cv::Mat diagnosticPicture(const CycleView& view, const nav::GestaltParams& gestalt) {
+cv::Mat diagnosticPicture(const CycleView& view, const nav::GestaltParams& gestalt,
+                          const world::Scene* scene) {
   cv::Mat top, bottom, all;
   cv::hconcat(leftWithGrid(view), elevationImage(view), top);
-  cv::hconcat(goodnessMap(view, gestalt), voteRows(view), bottom);
+  cv::hconcat(goodnessMap(view, gestalt, scene), voteRows(view), bottom);
   cv::vconcat(top, bottom, all);
   return all;
 }
@@ -413,8 +414,8 @@ cv::Mat traverseMap(const world::Scene& scene, const world::ScenarioParams& s,
 }
 
 TraverseWriter::TraverseWriter(std::string dir, const world::ScenarioParams& scenario,
-                               const Config& config)
-    : dir_(std::move(dir)), scenario_(scenario), config_(config) {
+                               const Config& config, const world::Scene* scene)
+    : dir_(std::move(dir)), scenario_(scenario), config_(config), scene_(scene) {
   if (dir_.empty()) return;
   std::error_code ec;
   std::filesystem::create_directories(dir_, ec);
@@ -428,10 +429,10 @@ void TraverseWriter::cycle(const CycleRecord& r, const CycleView* picture) {
   jsonl_ += cycleJson(r) + "\n";
   if (picture)
     writePng(fmt("%s/diagnostic_%03d.png", dir_.c_str(), r.cycle),
-             diagnosticPicture(*picture, config_.gestalt));
+             diagnosticPicture(*picture, config_.gestalt, scene_));
 }
 
-void TraverseWriter::finish(const Traverse& t, const TraverseSummary& sum) {
+void TraverseWriter::finish(const YardTraverse& t, const TraverseSummary& sum) {
   if (dir_.empty()) return;
   writeFileAtomically(dir_ + "/cycles.csv", csv_);
   writeFileAtomically(dir_ + "/cycles.jsonl", jsonl_);

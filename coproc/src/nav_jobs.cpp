@@ -375,4 +375,10 @@ Bytes runGestaltJob(std::span<const std::uint8_t> body) {
   return encodeGestaltResult(out);
 }
 
+Bytes encodeMap(const nav::MapState& map) {
+  Encoder e;
+  putMap(e, map);
+  return e.take();
+}
+
 }  // namespace ftsim::coproc

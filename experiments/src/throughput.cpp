@@ -10,6 +10,7 @@
 #include "ftsim/base/errors.h"
 #include "ftsim/base/param_yaml.h"
 #include "ftsim/coproc/worker.h"
+#include "ftsim/experiments/simulated_rover.h"
 
 namespace ftsim::experiments {
 
@@ -99,6 +100,12 @@ ParamCheck ThroughputParams::validate() const {
   return std::nullopt;
 }
 
+std::string ThroughputParams::baselineMaster() const {
+  for (const ArchitectureParams& a : architectures)
+    if (a.name == baseline) return a.master;
+  return "rad750-133";
+}
+
 namespace {
 
 const ProcessorModel& processorNamed(const std::map<std::string, ProcessorModel>& procs,
@@ -141,37 +148,20 @@ std::vector<std::string> arcsOf(const std::vector<CycleRecord>& records) {
 
 }  // namespace
 
-void chargeModelledTime(ArchitectureResult& r, const std::vector<CycleRecord>& records,
-                        const std::map<std::string, ProcessorModel>& processors,
-                        const BusParams& bus, const ThroughputParams& params) {
-  TimingSetup setup;
-  setup.master = &processorNamed(processors, r.arch.master, r.arch.name + ".master");
-  for (const auto& c : r.arch.coprocessors)
-    setup.coprocessors.push_back(&processorNamed(processors, c, r.arch.name + ".coprocessors"));
-  setup.bus = bus;
-  setup.costs = params.master_costs;
-  double compute = 0, overhead = 0, stereo = 0, gestalt = 0, acquisition = 0;
+void summariseModelledTime(ArchitectureResult& r, const std::vector<CycleRecord>& records) {
+  double compute = 0, overhead = 0, stereo = 0, gestalt = 0, acquisition = 0, drive = 0, cycle = 0;
   for (const CycleRecord& rec : records) {
-    EventQueue q;
-    Tick t;
     for (const JobRecord& j : rec.jobs) {
-      std::vector<WorkVector> work;
-      for (const Execution& e : j.decision.executions) {
-        WorkVector w = e.completed ? workOfResult(j.kind, e.result) : j.work;
-        // Rover and grid initialization happens once, before the first
-        // cycle; later cycles only pay its per-cell part (scrolling).
-        if (rec.cycle > 0) w.n[static_cast<std::size_t>(Row::kInit)][0] = 0;
-        work.push_back(w);
-      }
-      const JobTime jt = timeJob(q, t, setup, j.decision, work);
-      t = jt.end;
-      overhead += (jt.elapsed() - jt.compute_only).seconds();
-      (j.kind == coproc::JobKind::kStereo ? stereo : gestalt) += jt.elapsed().seconds();
-      if (j.kind == coproc::JobKind::kStereo) acquisition += params.acquisition_s;
+      const Tick elapsed = j.decision.time.elapsed();
+      compute += elapsed.seconds();
+      overhead += (elapsed - j.decision.time.compute_only).seconds();
+      (j.kind == coproc::JobKind::kStereo ? stereo : gestalt) += elapsed.seconds();
+      acquisition += j.acquisition.seconds();
     }
-    compute += t.seconds();
+    drive += rec.drive.seconds();
+    cycle += (rec.end - rec.start).seconds();
   }
-  const double n = std::max<std::size_t>(1, records.size());
+  const double n = static_cast<double>(std::max<std::size_t>(1, records.size()));
   r.cycles = static_cast<int>(records.size());
   r.compute_s = compute / n;
   r.overhead_s = overhead / n;
@@ -179,11 +169,71 @@ void chargeModelledTime(ArchitectureResult& r, const std::vector<CycleRecord>& r
   r.stereo_s = stereo / n;
   r.gestalt_s = gestalt / n;
   r.acquisition_s = acquisition / n;
-  r.drive_s = params.drive_s;
-  r.cycle_s = r.compute_s + r.acquisition_s + r.drive_s;
+  r.drive_s = drive / n;
+  r.cycle_s = cycle / n;
+  r.mission_s = records.empty() ? 0 : records.back().end.seconds();
   r.metres = records.empty() ? 0 : records.back().path_length;
   r.cycles_per_hour = r.cycle_s > 0 ? 3600 / r.cycle_s : 0;
   r.metres_per_hour = r.cycle_s > 0 ? r.metres / (r.cycle_s * n) * 3600 : 0;
+}
+
+MissionModels missionModels(const ArchitectureParams& a,
+                            const std::map<std::string, ProcessorModel>& processors,
+                            const BusParams& bus, const ThroughputParams& params) {
+  MissionModels m;
+  m.master = &processorNamed(processors, a.master, a.name + ".master");
+  for (const auto& c : a.coprocessors)
+    m.coprocessors.push_back(&processorNamed(processors, c, a.name + ".coprocessors"));
+  m.bus = bus;
+  m.costs = params.master_costs;
+  m.acquisition_s = params.acquisition_s;
+  m.drive_s = params.drive_s;
+  return m;
+}
+
+std::vector<CycleRecord> runArchitecture(
+    const ArchitectureParams& a, const ThroughputParams& params, const world::WorldParams& world,
+    const nav::GestaltParams& gestalt, const TraverseParams& traverse,
+    const SupervisionParams& supervision, ArchitectureResult* result) {
+  const world::ScenarioParams scenario = loadParams<world::ScenarioParams>(params.scenario);
+  const auto& processors = processorsIn(params.processors_dir);
+  const BusParams bus = loadBus(params.buses_dir, a.bus);
+  std::string token;
+  if (std::any_of(a.workers.begin(), a.workers.end(), [](auto& w) { return w != "local"; })) {
+    try {
+      token = coproc::readTokenFile(a.token_file);
+    } catch (const InputError& e) {
+      throw ConfigError("throughput.architectures." + a.name + ".token-file: " + e.what());
+    }
+  }
+  TraverseParams tp = traverse;
+  tp.max_cycles = params.cycles;
+  tp.picture_every = 0;
+  const MissionModels models = missionModels(a, processors, bus, params);
+  std::vector<CycleRecord> records;
+  auto drive = [&](JobComputer& computer) {
+    YardTraverse t(scenario, world, gestalt, tp, computer, models);
+    const TraverseSummary sum = t.run();
+    if (result) result->end = sum.end;
+    records = t.records();
+  };
+  if (a.policy == Policy::kMasterOnly) {
+    InProcessComputer computer(a.master);
+    drive(computer);
+  } else {
+    WorkerPool pool(defaultCoprocPath(), a.coprocessors, supervision);
+    for (std::size_t i = 0; i < a.workers.size(); ++i)
+      if (a.workers[i] != "local") pool.setRemote(static_cast<int>(i), a.workers[i], token);
+    pool.start();
+    PoolRunner runner(pool, a.master);
+    PolicyComputer computer(a.redundancy(), runner, params.tolerance);
+    drive(computer);
+    if (result) {
+      result->worker_losses = static_cast<int>(pool.losses().size());
+      result->workers_spawned = pool.spawned();
+    }
+  }
+  return records;
 }
 
 std::vector<ArchitectureResult> runThroughput(const ThroughputParams& params,
@@ -191,57 +241,33 @@ std::vector<ArchitectureResult> runThroughput(const ThroughputParams& params,
                                               const nav::GestaltParams& gestalt,
                                               const TraverseParams& traverse,
                                               const SupervisionParams& supervision) {
-  const world::ScenarioParams scenario = loadParams<world::ScenarioParams>(params.scenario);
-  const auto processors = loadProcessors(params.processors_dir);
+  loadParams<world::ScenarioParams>(params.scenario);
+  const auto& processors = processorsIn(params.processors_dir);
   // Check every name (and read every token) before running anything.
-  std::vector<std::string> tokens(params.architectures.size());  // by architecture
-  for (std::size_t k = 0; k < params.architectures.size(); ++k) {
-    const ArchitectureParams& a = params.architectures[k];
+  for (const ArchitectureParams& a : params.architectures) {
     processorNamed(processors, a.master, a.name + ".master");
     for (const auto& c : a.coprocessors) processorNamed(processors, c, a.name + ".coprocessors");
     loadBus(params.buses_dir, a.bus);
     if (std::any_of(a.workers.begin(), a.workers.end(), [](auto& w) { return w != "local"; })) {
       try {
-        tokens[k] = coproc::readTokenFile(a.token_file);
+        coproc::readTokenFile(a.token_file);
       } catch (const InputError& e) {
         throw ConfigError("throughput.architectures." + a.name + ".token-file: " + e.what());
       }
     }
   }
-  TraverseParams tp = traverse;
-  tp.max_cycles = params.cycles;
-  tp.picture_every = 0;
   std::vector<ArchitectureResult> results;
   std::map<std::string, std::vector<std::string>> arcs;
-  for (std::size_t k = 0; k < params.architectures.size(); ++k) {
-    const ArchitectureParams& a = params.architectures[k];
+  for (const ArchitectureParams& a : params.architectures) {
     ArchitectureResult r;
     r.arch = a;
     const auto t0 = std::chrono::steady_clock::now();
-    std::vector<CycleRecord> records;
-    auto drive = [&](JobComputer& computer) {
-      Traverse t(scenario, world, gestalt, tp, computer);
-      r.end = t.run().end;
-      records = t.records();
-    };
-    if (a.policy == Policy::kMasterOnly) {
-      InProcessComputer computer(a.master);
-      drive(computer);
-    } else {
-      WorkerPool pool(defaultCoprocPath(), a.coprocessors, supervision);
-      for (std::size_t i = 0; i < a.workers.size(); ++i)
-        if (a.workers[i] != "local") pool.setRemote(static_cast<int>(i), a.workers[i], tokens[k]);
-      pool.start();
-      PoolRunner runner(pool, a.master);
-      PolicyComputer computer(a.redundancy(), runner);
-      drive(computer);
-      r.worker_losses = static_cast<int>(pool.losses().size());
-      r.workers_spawned = pool.spawned();
-    }
+    const std::vector<CycleRecord> records =
+        runArchitecture(a, params, world, gestalt, traverse, supervision, &r);
     r.host_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     for (const auto& rec : records)
       for (const auto& j : rec.jobs) r.decisions += j.decision.counts;
-    chargeModelledTime(r, records, processors, loadBus(params.buses_dir, a.bus), params);
+    summariseModelledTime(r, records);
     arcs[a.name] = arcsOf(records);
     spdlog::info("{}: {} cycles, {:.3f} s modelled compute per cycle, host {:.1f} s", a.name,
                  r.cycles, r.compute_s, r.host_s);
@@ -268,6 +294,51 @@ std::vector<ArchitectureResult> runThroughput(const ThroughputParams& params,
     }
   }
   return results;
+}
+
+namespace {
+std::string hex(const voter::Digest& d) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%016llx%016llx", static_cast<unsigned long long>(d.high),
+                static_cast<unsigned long long>(d.low));
+  return buf;
+}
+}  // namespace
+
+std::string modelledRecordText(const std::vector<CycleRecord>& records) {
+  std::string out;
+  char buf[512];
+  for (const CycleRecord& r : records) {
+    std::snprintf(buf, sizeof buf,
+                  "cycle %d start %lld end %lld drive %lld chosen %u safe %d rear %d state %s "
+                  "true %.17g %.17g %.17g est %.17g %.17g %.17g points %zu %zu\n",
+                  r.cycle, static_cast<long long>(r.start.nanoseconds()),
+                  static_cast<long long>(r.end.nanoseconds()),
+                  static_cast<long long>(r.drive.nanoseconds()), r.chosen, r.safe ? 1 : 0,
+                  r.rear_imaged ? 1 : 0, hex(r.state_digest).c_str(), r.true_after.x,
+                  r.true_after.y, r.true_after.yaw, r.estimate_after.x, r.estimate_after.y,
+                  r.estimate_after.yaw, r.stereo_points, r.gestalt_points);
+    out += buf;
+    for (const JobRecord& j : r.jobs) {
+      const JobTime& t = j.decision.time;
+      std::snprintf(buf, sizeof buf,
+                    "  job %d start %lld end %lld compute-only %lld accepted-from %d counts",
+                    static_cast<int>(j.kind), static_cast<long long>(t.start.nanoseconds()),
+                    static_cast<long long>(t.end.nanoseconds()),
+                    static_cast<long long>(t.compute_only.nanoseconds()), j.decision.accepted_from);
+      out += buf;
+      for (const int n : j.decision.counts.n) out += " " + std::to_string(n);
+      for (const Execution& e : j.decision.executions) {
+        std::snprintf(buf, sizeof buf, " | slot %d replica %d round %d ok %d %lld-%lld %s", e.slot,
+                      e.replica, e.round, e.completed ? 1 : 0,
+                      static_cast<long long>(e.start.nanoseconds()),
+                      static_cast<long long>(e.end.nanoseconds()), hex(e.digest).c_str());
+        out += buf;
+      }
+      out += "\n";
+    }
+  }
+  return out;
 }
 
 }  // namespace ftsim::experiments

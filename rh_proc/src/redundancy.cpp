@@ -2,6 +2,9 @@
 
 #include <chrono>
 
+#include "ftsim/base/check.h"
+#include "ftsim/coproc/job_kinds.h"
+
 namespace ftsim::rh_proc {
 
 namespace {
@@ -74,30 +77,47 @@ std::string_view toString(Decision d) {
   return "?";
 }
 
+void describeResult(coproc::JobKind kind, Execution& e) {
+  e.bytes_out = e.result.size();
+  e.digest = voter::digest(e.result);
+  try {
+    e.work = coproc::workOfResult(kind, e.result);
+    e.work_known = true;
+  } catch (const coproc::DecodeError&) {
+    e.work_known = false;  // a garbled result: charged as expected; the vote judges it
+  }
+}
+
+std::vector<Execution> MasterRunner::runOnCoprocessors(coproc::JobKind,
+                                                       std::vector<ReplicaRequest> replicas) {
+  FTSIM_CHECK(replicas.empty(), "a master-only computer has no co-processors");
+  return {};
+}
+
 std::vector<Execution> PoolRunner::runOnCoprocessors(coproc::JobKind kind,
-                                                     const coproc::Bytes& body,
-                                                     const std::vector<int>& slots) {
-  // One copy of the body, shared by every replica's request (the pool sends
-  // it to each worker without copying it again).
-  const JobBody shared(body);
+                                                     std::vector<ReplicaRequest> replicas) {
   std::vector<JobRequest> reqs;
-  for (const int s : slots) reqs.push_back({s, kind, shared, expected(kind)});
+  for (const ReplicaRequest& r : replicas)
+    reqs.push_back({r.slot, kind, r.body, expectedHost(kind)});
   std::vector<JobOutcome> out = pool_.run(std::move(reqs));
   std::vector<Execution> ex;
   for (std::size_t i = 0; i < out.size(); ++i) {
     Execution e;
-    e.slot = slots[i];
-    e.processor = pool_.processor(slots[i]);
-    e.bytes_in = body.size();
+    e.slot = replicas[i].slot;
+    e.replica = replicas[i].replica;
+    e.round = replicas[i].round;
+    e.processor = pool_.processor(e.slot);
+    e.bytes_in = replicas[i].body.bytes().size();
     e.attempts = out[i].attempts;
     e.losses = std::move(out[i].losses);
     e.host_ms = out[i].host_ms;
     e.completed = out[i].completed && out[i].result.status == coproc::JobStatus::kOk;
+    e.rejected = out[i].completed && !e.completed;
     if (e.completed) {
       e.result = std::move(out[i].result.body);
-      e.bytes_out = e.result.size();
+      describeResult(kind, e);
       auto& avg = expected_ms_[static_cast<std::size_t>(kind) % expected_ms_.size()];
-      avg = std::max(avg, e.host_ms);  // deadlines follow the slowest seen
+      avg = std::max(avg, e.host_ms);  // the safety net follows the slowest seen
     }
     ex.push_back(std::move(e));
   }
@@ -115,18 +135,15 @@ Execution executeOnMaster(coproc::JobKind kind, const coproc::Bytes& body,
   e.host_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   e.completed = r.status == coproc::JobStatus::kOk;
+  e.rejected = !e.completed;
   if (e.completed) {
     e.result = std::move(r.body);
-    e.bytes_out = e.result.size();
+    describeResult(kind, e);
   }
   return e;
 }
 
-Execution PoolRunner::runOnMaster(coproc::JobKind kind, const coproc::Bytes& body) {
-  return executeOnMaster(kind, body, master_);
-}
-
-std::chrono::milliseconds PoolRunner::expected(coproc::JobKind kind) const {
+std::chrono::milliseconds PoolRunner::expectedHost(coproc::JobKind kind) const {
   return std::chrono::milliseconds(
       static_cast<long>(expected_ms_[static_cast<std::size_t>(kind) % expected_ms_.size()]));
 }
@@ -143,60 +160,187 @@ std::vector<int> placement(Policy p, int n, int first, int available) {
   return slots;
 }
 
-class Decider {
+bool crashLike(LossCause c) {
+  return c == LossCause::kExited || c == LossCause::kEof || c == LossCause::kBadFrame;
+}
+
+// One job as a process on the mission clock. Each stage (a round of
+// replicas, an added replica, a fallback run) really runs its executions
+// when it starts, then plays them out as events: dispatch on the master CPU,
+// transfer in on the bus, execution on the co-processor (with heartbeats and
+// a modelled deadline), transfer out, digest, and — when the stage's last
+// replica is in — the vote, which decides what happens next.
+class RedundantJob {
  public:
-  Decider(const RedundancyParams& params, ReplicaRunner& runner, coproc::JobKind kind,
-          const coproc::Bytes& body, const TolerantCompare& tolerant)
-      : p_(params), runner_(runner), kind_(kind), body_(body), tolerant_(tolerant) {}
+  RedundantJob(const RedundancyParams& params, ReplicaRunner& runner, Mission& mission,
+               coproc::JobKind kind, const coproc::Bytes& body, const TolerantCompare& tolerant)
+      : p_(params),
+        runner_(runner),
+        m_(mission),
+        kind_(kind),
+        body_(body),  // one copy, shared by every replica's request
+        tolerant_(tolerant),
+        costs_(mission.models().costs) {}
 
   JobDecision run() {
+    d_.time.start = m_.now();
     if (p_.policy == Policy::kMasterOnly) {
-      acceptMaster(false);
-      return std::move(d_);
+      runMaster(false);
+    } else {
+      n_ = replicasOf(p_.policy);
+      startStage(0, placement(p_.policy, n_, 0, runner_.coprocessors()), {});
     }
-    const int n = replicasOf(p_.policy);
-    for (int round = 0;; ++round) {
-      const std::size_t first = d_.executions.size();
-      addExecutions(runner_.runOnCoprocessors(kind_, body_,
-                                              placement(p_.policy, n, 0, runner_.coprocessors())),
-                    round);
-      std::vector<std::size_t> members;
-      for (std::size_t i = first; i < d_.executions.size(); ++i) members.push_back(i);
-      const Outcome o = decide(members, n == 1 ? 1 : voter::majorityQuorum(n));
-      if (o == Outcome::kAccepted) return std::move(d_);
-      const Recovery rec = o == Outcome::kLost ? p_.on_lost : p_.on_mismatch;
-      if (rec == Recovery::kAddReplica && n >= 2) {
-        // One more replica, then 2 of 3 over everything this round produced.
-        ++d_.counts[Decision::kAddReplica];
-        addExecutions(runner_.runOnCoprocessors(kind_, body_,
-                                                placement(p_.policy, 1, n, runner_.coprocessors())),
-                      round);
-        members.push_back(d_.executions.size() - 1);
-        if (decide(members, 2) == Outcome::kAccepted) return std::move(d_);
-        acceptMaster(true);
-        return std::move(d_);
-      }
-      if (rec == Recovery::kRetry && round < p_.max_retries) {
-        ++d_.counts[Decision::kRetry];
-        continue;
-      }
-      acceptMaster(true);
-      return std::move(d_);
-    }
+    m_.runUntil([this] { return done_; });
+    return std::move(d_);
   }
 
  private:
   enum class Outcome { kAccepted, kMismatch, kLost };
 
-  void addExecutions(std::vector<Execution> ex, int round) {
-    for (auto& e : ex) {
+  Tick dur(double seconds) const { return Tick::fromSeconds(seconds); }
+  Execution& ex(std::size_t i) { return d_.executions[i]; }
+
+  // Runs one stage's replicas (really) and plays them out from now.
+  // `members` are earlier executions that vote with this stage (add-replica).
+  void startStage(int round, const std::vector<int>& slots, std::vector<std::size_t> members) {
+    std::vector<ReplicaRequest> reqs;
+    for (std::size_t k = 0; k < slots.size(); ++k)
+      reqs.push_back({slots[k], static_cast<int>(d_.executions.size() + k), round, body_});
+    std::vector<Execution> ran = runner_.runOnCoprocessors(kind_, std::move(reqs));
+    FTSIM_CHECK(ran.size() == slots.size(), "one execution per replica request");
+    round_ = round;
+    voters_ = std::move(members);
+    pending_ = ran.size();
+    stage_busy_.assign(static_cast<std::size_t>(m_.coprocessors()), Tick());
+    for (Execution& e : ran) {
       e.round = round;
-      if (e.completed)
-        e.digest = voter::digest(e.result);
-      else
-        ++d_.counts[Decision::kLost];
+      if (!e.completed) ++d_.counts[Decision::kLost];
+      const std::size_t i = d_.executions.size();
       d_.executions.push_back(std::move(e));
+      voters_.push_back(i);
+      const double ds = costs_.dispatch_ms * 1e-3;
+      d_.time.master_overhead_s += ds;
+      const Tick end = m_.masterCpu().acquire(m_.now(), dur(ds));
+      m_.queue().schedule(
+          end, EventPriority::kDispatch, [this, i] { transferIn(i); }, "dispatch");
     }
+  }
+
+  void transferIn(std::size_t i) {
+    const Tick d = m_.models().bus.transfer(ex(i).bytes_in);
+    d_.time.transfer_s += d.seconds();
+    const Tick end = m_.bus().acquire(m_.now(), d);
+    m_.queue().schedule(
+        end, EventPriority::kTransferDone, [this, i] { execute(i); }, "transfer in");
+  }
+
+  // The replica on its co-processor: how long it holds it, and whether its
+  // result arrives before the watchdog's modelled deadline.
+  void execute(std::size_t i) {
+    Execution& e = ex(i);
+    Resource& proc = m_.coprocessor(e.slot);
+    const ProcessorModel& model = *m_.models().coprocessors.at(static_cast<std::size_t>(e.slot));
+    const auto kind = static_cast<std::uint16_t>(kind_);
+    const Tick window =
+        Tick::fromSeconds(m_.expected(kind, e.slot).seconds() * costs_.watchdog_margin);
+    // Losses the pool recovered from (or gave up after): each was noticed —
+    // a crash at the next heartbeat, a hang at the deadline — then the
+    // worker restarted and the job was sent again.
+    Tick held;
+    for (std::size_t k = 0; k < e.losses.size(); ++k) {
+      held += crashLike(e.losses[k].cause) ? dur(costs_.heartbeat_s) : window;
+      if (e.completed || k + 1 < e.losses.size()) held += dur(costs_.restart_s);
+    }
+    bool arrives = e.completed;
+    if (e.completed) {
+      const Tick c = e.work_known ? dur(m_.seconds(model, e.work)) : m_.expected(kind, e.slot);
+      if (c > window) {
+        // Finished on the host, but in modelled time the watchdog fired first.
+        e.timed_out = true;
+        e.completed = false;
+        arrives = false;
+        ++d_.counts[Decision::kLost];
+        held += window;
+      } else {
+        held += c;
+        m_.observe(kind, e.slot, c);
+      }
+    } else if (e.rejected) {
+      held += dur(costs_.heartbeat_s);  // it answered at once, with a failure status
+    } else if (e.losses.empty()) {
+      held += window;  // no answer at all: a hang, caught at the deadline
+    }
+    d_.time.replica_compute_s += held.seconds();
+    const Tick begin = timing::max(m_.now(), proc.freeAt());
+    const Tick end = proc.acquire(m_.now(), held);
+    e.start = begin;
+    e.deadline = begin + window;
+    auto& busy = stage_busy_[static_cast<std::size_t>(e.slot)];
+    busy = busy + held;
+    // Keyed pings while it runs: each one answered is counted; the loss of
+    // an unanswered one is what `held` charged above.
+    for (Tick t = begin + dur(costs_.heartbeat_s); t < end && e.heartbeats < 10000;
+         t = t + dur(costs_.heartbeat_s)) {
+      m_.queue().schedule(
+          t, EventPriority::kHeartbeat, [this, i] { ++ex(i).heartbeats; }, "heartbeat");
+    }
+    if (arrives) {
+      m_.queue().schedule(
+          end, EventPriority::kComputeDone, [this, i] { transferOut(i); }, "compute");
+    } else {
+      m_.queue().schedule(
+          end, EventPriority::kDeadline, [this, i] { replicaDone(i); }, "replica lost");
+    }
+  }
+
+  void transferOut(std::size_t i) {
+    const Tick d = m_.models().bus.transfer(ex(i).bytes_out);
+    d_.time.transfer_s += d.seconds();
+    const Tick end = m_.bus().acquire(m_.now(), d);
+    m_.queue().schedule(
+        end, EventPriority::kTransferDone, [this, i] { digest(i); }, "transfer out");
+  }
+
+  void digest(std::size_t i) {
+    const double ds =
+        static_cast<double>(ex(i).bytes_out) * m_.models().master->spec.digest_ns_per_byte * 1e-9;
+    d_.time.master_overhead_s += ds;
+    const Tick end = m_.masterCpu().acquire(m_.now(), dur(ds));
+    m_.queue().schedule(
+        end, EventPriority::kMasterWork, [this, i] { replicaDone(i); }, "digest");
+  }
+
+  void replicaDone(std::size_t i) {
+    ex(i).end = m_.now();
+    if (--pending_ > 0) return;
+    Tick stage;
+    for (const Tick b : stage_busy_) stage = timing::max(stage, b);
+    d_.time.compute_only += stage;
+    const double vs = costs_.vote_ms * 1e-3;
+    d_.time.master_overhead_s += vs;
+    const Tick end = m_.masterCpu().acquire(m_.now(), dur(vs));
+    m_.queue().schedule(
+        end, EventPriority::kVote, [this] { afterVote(); }, "vote");
+  }
+
+  void afterVote() {
+    const bool added = voters_.size() > static_cast<std::size_t>(n_);
+    const std::size_t quorum = added ? 2 : (n_ == 1 ? 1 : voter::majorityQuorum(n_));
+    const Outcome o = decide(voters_, quorum);
+    if (o == Outcome::kAccepted) return finish();
+    if (added) return runMaster(true);  // the 2-of-3 vote failed too
+    const Recovery rec = o == Outcome::kLost ? p_.on_lost : p_.on_mismatch;
+    if (rec == Recovery::kAddReplica && n_ >= 2) {
+      // One more replica, started now — after the vote that asked for it —
+      // then 2 of 3 over this round's replicas and the new one.
+      ++d_.counts[Decision::kAddReplica];
+      return startStage(round_, placement(p_.policy, 1, n_, runner_.coprocessors()), voters_);
+    }
+    if (rec == Recovery::kRetry && round_ < p_.max_retries) {
+      ++d_.counts[Decision::kRetry];
+      return startStage(round_ + 1, placement(p_.policy, n_, 0, runner_.coprocessors()), {});
+    }
+    runMaster(true);
   }
 
   bool agree(const Execution& a, const Execution& b) const {
@@ -207,7 +351,7 @@ class Decider {
   Outcome decide(const std::vector<std::size_t>& members, std::size_t quorum) {
     std::vector<std::size_t> ok;
     for (const std::size_t i : members)
-      if (d_.executions[i].completed) ok.push_back(i);
+      if (ex(i).completed) ok.push_back(i);
     if (ok.size() < quorum) return Outcome::kLost;
     if (members.size() == 1) {
       ++d_.counts[Decision::kUnchecked];
@@ -215,7 +359,7 @@ class Decider {
       return Outcome::kAccepted;
     }
     const voter::VoteResult v = voter::vote(ok.size(), quorum, [&](std::size_t i, std::size_t j) {
-      return agree(d_.executions[ok[i]], d_.executions[ok[j]]);
+      return agree(ex(ok[i]), ex(ok[j]));
     });
     if (!v.winner) {
       ++d_.counts[Decision::kMismatch];
@@ -228,32 +372,62 @@ class Decider {
   }
 
   void accept(std::size_t i) {
-    d_.accepted = d_.executions[i].result;
+    d_.accepted = ex(i).result;
     d_.accepted_from = static_cast<int>(i);
   }
 
-  void acceptMaster(bool fallback) {
+  // The master runs the job itself at its own (rad-hard) speed: no bus, no vote.
+  void runMaster(bool fallback) {
     if (fallback) ++d_.counts[Decision::kFallback];
     Execution e = runner_.runOnMaster(kind_, body_);
-    if (e.completed) e.digest = voter::digest(e.result);
+    e.slot = -1;
+    e.replica = static_cast<int>(d_.executions.size());
+    e.round = round_;
+    const Tick c =
+        e.completed && e.work_known ? dur(m_.seconds(*m_.models().master, e.work)) : Tick();
+    d_.time.replica_compute_s += c.seconds();
+    d_.time.compute_only += c;
+    e.start = timing::max(m_.now(), m_.masterCpu().freeAt());
+    const Tick end = m_.masterCpu().acquire(m_.now(), c);
+    const std::size_t i = d_.executions.size();
     d_.executions.push_back(std::move(e));
-    if (d_.executions.back().completed) accept(d_.executions.size() - 1);
+    m_.queue().schedule(
+        end, EventPriority::kComputeDone,
+        [this, i] {
+          ex(i).end = m_.now();
+          if (ex(i).completed) accept(i);
+          finish();
+        },
+        "master compute");
+  }
+
+  void finish() {
+    d_.time.end = m_.now();
+    done_ = true;
   }
 
   const RedundancyParams& p_;
   ReplicaRunner& runner_;
+  Mission& m_;
   coproc::JobKind kind_;
-  const coproc::Bytes& body_;
+  const JobBody body_;
   const TolerantCompare& tolerant_;
+  const MasterCostParams& costs_;
   JobDecision d_;
+  int n_ = 0;
+  int round_ = 0;
+  std::vector<std::size_t> voters_;
+  std::size_t pending_ = 0;
+  std::vector<Tick> stage_busy_;  // by slot: processor time in the current stage
+  bool done_ = false;
 };
 
 }  // namespace
 
-JobDecision runRedundant(const RedundancyParams& params, ReplicaRunner& runner,
+JobDecision runRedundant(const RedundancyParams& params, ReplicaRunner& runner, Mission& mission,
                          coproc::JobKind kind, const coproc::Bytes& body,
                          const TolerantCompare& tolerant) {
-  return Decider(params, runner, kind, body, tolerant).run();
+  return RedundantJob(params, runner, mission, kind, body, tolerant).run();
 }
 
 }  // namespace ftsim::rh_proc

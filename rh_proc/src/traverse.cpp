@@ -8,8 +8,6 @@
 #include <cstring>
 
 #include "ftsim/base/check.h"
-#include "ftsim/world/render.h"
-#include "ftsim/world/rover.h"
 
 namespace ftsim::rh_proc {
 
@@ -48,33 +46,31 @@ ParamCheck TraverseParams::validate() const {
                            checkRange("self-mask-margin", self_mask_margin, -1.0, 1.0),
                            checkRange("max-point-range", max_point_range, 0.0, 1000.0)}))
     return e;
-  auto known = [](const std::string& n) { return world::CameraRigsParams{}.find(n) != nullptr; };
-  std::string list;
-  for (const auto& n : world::CameraRigsParams::names()) list += (list.empty() ? "" : ", ") + n;
-  if (!known(camera)) return ParamError{"camera", camera, "one of " + list};
-  if (!rear_camera.empty() && !known(rear_camera))
-    return ParamError{"rear-camera", rear_camera, "'' or one of " + list};
+  // Which pairs the rover has is the world's configuration: app::Config
+  // checks camera and rear-camera against world.cameras.
+  if (camera.empty()) return ParamError{"camera", camera, "the name of a stereo pair"};
   if (auto e = stereo.validate()) return e->within("stereo");
   return std::nullopt;
 }
 
-JobDecision InProcessComputer::run(coproc::JobKind kind, const coproc::Bytes& body) {
-  JobDecision d;
-  d.executions.push_back(executeOnMaster(kind, body, master_));
-  if (d.executions.back().completed) {
-    d.executions.back().digest = voter::digest(d.executions.back().result);
-    d.accepted = d.executions.back().result;
-    d.accepted_from = 0;
-  }
-  return d;
-}
-
-JobDecision PolicyComputer::run(coproc::JobKind kind, const coproc::Bytes& body) {
-  return runRedundant(params_, runner_, kind, body,
-                      [kind](const coproc::Bytes& a, const coproc::Bytes& b) {
-                        return coproc::tolerantAgree(kind, a, b);
+JobDecision PolicyComputer::run(Mission& mission, coproc::JobKind kind, const coproc::Bytes& body) {
+  const coproc::ToleranceParams tolerance = tolerance_;
+  return runRedundant(params_, runner_, mission, kind, body,
+                      [kind, tolerance](const coproc::Bytes& a, const coproc::Bytes& b) {
+                        return coproc::tolerantAgree(kind, a, b, tolerance);
                       });
 }
+
+namespace {
+RedundancyParams masterOnly() {
+  RedundancyParams p;
+  p.policy = Policy::kMasterOnly;
+  return p;
+}
+}  // namespace
+
+InProcessComputer::InProcessComputer(std::string master)
+    : runner_(std::move(master)), policy_(masterOnly(), runner_) {}
 
 std::string_view toString(TraverseEnd e) {
   switch (e) {
@@ -95,51 +91,40 @@ std::string_view toString(TraverseEnd e) {
 }
 
 struct Traverse::State {
-  State(const world::ScenarioParams& sc, const world::WorldParams& w, const nav::GestaltParams& g,
-        const TraverseParams& p, JobComputer& c)
-      : scenario(sc),
-        world(w),
-        gestalt(g),
-        params(p),
-        computer(c),
-        scene(world::makeScene(sc)),
-        renderer(scene, w.rover, w.render, sc.sun),
-        front(p.camera, *w.cameras.find(p.camera), w.rover),
-        rover(scene, w.rover, w.slip, sc.start[0], sc.start[1], sc.startYaw(),
-              // Slip noise has its own stream of the scenario seed.
-              sc.seed ^ 0x5e1f5e1f5e1f5e1fULL, sc.goalPoint()) {
-    if (!p.rear_camera.empty())
-      rear.emplace(p.rear_camera, *w.cameras.find(p.rear_camera), w.rover);
-  }
+  State(const TraverseParams& p, const nav::GestaltParams& g, FlightSetup fs, RoverPorts ports,
+        JobComputer& c, Mission& m)
+      : params(p), gestalt(g), setup(fs), ports(ports), computer(c), mission(m) {}
 
   template <class Result, class Decode>
   std::optional<Result> runJob(coproc::JobKind kind, const coproc::Bytes& body, CycleRecord& rec,
-                               Decode decode) {
+                               Tick acquisition, Decode decode) {
     const auto t0 = Clock::now();
     JobRecord jr;
     jr.kind = kind;
     jr.body_bytes = body.size();
-    jr.decision = computer.run(kind, body);
+    jr.acquisition = acquisition;
+    jr.decision = computer.run(mission, kind, body);
     jr.host_ms = msSince(t0);
     std::optional<Result> out;
     if (jr.decision.accepted) {
       out = decode(*jr.decision.accepted);
-      jr.work = workOfResult(kind, *jr.decision.accepted);
+      jr.work = coproc::workOfResult(kind, *jr.decision.accepted);
     }
     rec.jobs.push_back(std::move(jr));
     return out;
   }
 
-  std::optional<coproc::StereoJobResult> stereo(const world::StereoRig& rig, std::uint64_t frame_no,
-                                                CycleRecord& rec, cv::Mat* left_out) {
+  std::optional<coproc::StereoJobResult> stereo(const std::string& camera, std::uint64_t frame_no,
+                                                CycleRecord& rec, AcquiredPair& pair) {
     auto t0 = Clock::now();
-    const world::StereoFrame frame = renderer.render(rig, rover.truePose(), frame_no);
+    const Tick before = mission.now();
+    pair = ports.cameras->acquire(camera, frame_no);
+    mission.spend(Tick::fromSeconds(mission.models().acquisition_s), "acquire " + camera);
     rec.host_render_ms += msSince(t0);
-    if (left_out) *left_out = frame.left.image;
-    coproc::StereoJob job{params.stereo, frame.left.image, frame.right.image, rig.models()};
+    coproc::StereoJob job{params.stereo, pair.left, pair.right, pair.models};
     t0 = Clock::now();
     auto r = runJob<coproc::StereoJobResult>(
-        coproc::JobKind::kStereo, coproc::encode(job), rec,
+        coproc::JobKind::kStereo, coproc::encode(job), rec, mission.now() - before,
         [](const coproc::Bytes& b) { return coproc::decodeStereoResult(b); });
     rec.host_stereo_ms += msSince(t0);
     return r;
@@ -147,20 +132,19 @@ struct Traverse::State {
 
   // The master's range-point filter in front of GESTALT: the self mask and
   // the range limit of the pair (see TraverseParams). Appends to `out`.
-  void filterPoints(const coproc::StereoJobResult& r, const world::StereoRig& rig, CycleRecord& rec,
+  void filterPoints(const coproc::StereoJobResult& r, const AcquiredPair& pair, CycleRecord& rec,
                     std::vector<Eigen::Vector3f>& out) const {
-    const double mx = 0.5 * world.rover.length + params.self_mask_margin;
-    const double my = 0.5 * world.rover.width + params.self_mask_margin;
+    const double mx = 0.5 * setup.rover_length + params.self_mask_margin;
+    const double my = 0.5 * setup.rover_width + params.self_mask_margin;
     const bool mask = params.self_mask_margin >= 0;
-    const Eigen::Vector3f pair(static_cast<float>(rig.mount().x), static_cast<float>(rig.mount().y),
-                               static_cast<float>(rig.mount().z));
+    const Eigen::Vector3f& at = pair.position;
     const double r2 = params.max_point_range * params.max_point_range;
     rec.stereo_points += r.points.size();
     out.reserve(out.size() + r.points.size());
     for (const Eigen::Vector3f& q : r.points) {
       if (mask && std::abs(q.x()) <= mx && std::abs(q.y()) <= my) {
         ++rec.points_self_masked;
-      } else if (params.max_point_range > 0 && (q - pair).squaredNorm() > r2) {
+      } else if (params.max_point_range > 0 && (q - at).squaredNorm() > r2) {
         ++rec.points_out_of_range;
       } else {
         out.push_back(q);
@@ -171,94 +155,100 @@ struct Traverse::State {
 
   std::optional<nav::GestaltOutput> gestaltStep(std::vector<Eigen::Vector3f> points,
                                                 CycleRecord& rec) {
-    coproc::GestaltJob job{gestalt, map, std::move(points), rover.odometryPose(),
-                           scenario.goalPoint()};
+    coproc::GestaltJob job{gestalt, state.map, std::move(points), state.estimate, setup.goal};
     const auto t0 = Clock::now();
     auto r = runJob<nav::GestaltOutput>(
-        coproc::JobKind::kGestalt, coproc::encode(job), rec,
+        coproc::JobKind::kGestalt, coproc::encode(job), rec, Tick(),
         [](const coproc::Bytes& b) { return coproc::decodeGestaltResult(b); });
     rec.host_gestalt_ms += msSince(t0);
     return r;
   }
 
-  const world::ScenarioParams scenario;
-  const world::WorldParams world;
-  const nav::GestaltParams gestalt;
   const TraverseParams params;
+  const nav::GestaltParams gestalt;
+  const FlightSetup setup;
+  RoverPorts ports;
   JobComputer& computer;
-  world::Scene scene;
-  world::StereoRenderer renderer;
-  world::StereoRig front;
-  std::optional<world::StereoRig> rear;
-  world::RoverSim rover;
-  nav::MapState map;
+  Mission& mission;
+  MasterState state;
+  StateHook hook;
   std::vector<CycleRecord> records;
 };
 
-Traverse::Traverse(const world::ScenarioParams& scenario, const world::WorldParams& world,
-                   const nav::GestaltParams& gestalt, const TraverseParams& params,
-                   JobComputer& computer) {
-  FTSIM_CHECK(
-      !params.validate() && !gestalt.validate() && !world.validate() && !scenario.validate(),
-      "traverse parameters must be validated before use");
-  s_ = std::make_unique<State>(scenario, world, gestalt, params, computer);
-  s_->map = nav::initMap(gestalt, s_->rover.odometryPose());
+Traverse::Traverse(const TraverseParams& params, const nav::GestaltParams& gestalt,
+                   FlightSetup setup, RoverPorts ports, JobComputer& computer, Mission& mission) {
+  FTSIM_CHECK(!params.validate() && !gestalt.validate(),
+              "traverse parameters must be validated before use");
+  FTSIM_CHECK(ports.cameras && ports.mobility && ports.truth, "a traverse needs all three ports");
+  s_ = std::make_unique<State>(params, gestalt, setup, ports, computer, mission);
+  s_->state.estimate = ports.mobility->odometryPose();
+  s_->state.map = nav::initMap(gestalt, s_->state.estimate);
 }
 
 Traverse::~Traverse() = default;
-const world::Scene& Traverse::scene() const { return s_->scene; }
 const std::vector<CycleRecord>& Traverse::records() const { return s_->records; }
+const MasterState& Traverse::masterState() const { return s_->state; }
+void Traverse::setStateHook(StateHook hook) { s_->hook = std::move(hook); }
 
 TraverseSummary Traverse::run(
     const std::function<void(const CycleRecord&, const CycleView*)>& on_cycle) {
   State& s = *s_;
   TraverseSummary sum;
-  sum.seed = s.scenario.seed;
-  const vision::Pose start = s.rover.truePose();
-  sum.straight_distance = std::hypot(s.scenario.goal[0] - start.x, s.scenario.goal[1] - start.y);
-  sum.final_distance = s.rover.distanceToGoal();
+  sum.seed = s.setup.seed;
+  const Eigen::Vector2d goal = s.setup.goal;
+  auto distance = [&](const vision::Pose& p) { return std::hypot(goal.x() - p.x, goal.y() - p.y); };
+  const TruthReport initial = s.ports.truth->truth();
+  sum.straight_distance = distance(initial.true_pose);
+  sum.final_distance = initial.distance_to_goal;
   // The goal is reached when the true position is within goal-tolerance.
   // The rover itself only knows its odometry estimate: where that says it
   // has arrived but the truth is farther, it stops there (arrived-off-goal)
   // instead of circling a goal it believes it is on.
-  auto estimatedDistance = [&](const vision::Pose& est) {
-    return std::hypot(s.scenario.goal[0] - est.x, s.scenario.goal[1] - est.y);
-  };
-  sum.final_estimated_distance = estimatedDistance(s.rover.odometryPose());
-  if (sum.final_distance <= s.scenario.goal_tolerance) {
+  sum.final_estimated_distance = distance(s.state.estimate);
+  if (sum.final_distance <= s.setup.goal_tolerance) {
     sum.end = TraverseEnd::kReachedGoal;
     return sum;
   }
+  TruthReport truth = initial;
+  auto finishRecord = [&](CycleRecord& rec) {
+    rec.end = s.mission.now();
+    s.state.cycle = static_cast<std::uint64_t>(rec.cycle) + 1;
+    rec.state_digest = s.state.digest();
+  };
   for (int c = 0; c < s.params.max_cycles; ++c) {
+    s.mission.setCycle(c);
+    if (s.hook) s.hook(c, s.state);
     CycleRecord rec;
     rec.cycle = c;
-    rec.true_before = s.rover.truePose();
-    rec.estimate_before = s.rover.odometryPose();
-    cv::Mat left;
-    auto fwd = s.stereo(s.front, 2 * static_cast<std::uint64_t>(c), rec, &left);
+    rec.start = s.mission.now();
+    rec.true_before = truth.true_pose;
+    rec.estimate_before = s.state.estimate;
+    AcquiredPair front;
+    auto fwd = s.stereo(s.params.camera, 2 * static_cast<std::uint64_t>(c), rec, front);
     if (!fwd) {
       sum.end = TraverseEnd::kNoResult;
       break;
     }
     rec.stereo_work = fwd->work;
     std::vector<Eigen::Vector3f> fwd_points;
-    s.filterPoints(*fwd, s.front, rec, fwd_points);
+    s.filterPoints(*fwd, front, rec, fwd_points);
     auto step = s.gestaltStep(fwd_points, rec);
     if (!step) {
       sum.end = TraverseEnd::kNoResult;
       break;
     }
-    if (step->need_rear_images && s.rear) {
+    if (step->need_rear_images && !s.params.rear_camera.empty()) {
       // Image rearward too, then decide again from the same input map with
       // both pairs' points.
-      auto back = s.stereo(*s.rear, 2 * static_cast<std::uint64_t>(c) + 1, rec, nullptr);
+      AcquiredPair rear;
+      auto back = s.stereo(s.params.rear_camera, 2 * static_cast<std::uint64_t>(c) + 1, rec, rear);
       if (!back) {
         sum.end = TraverseEnd::kNoResult;
         break;
       }
       rec.rear_imaged = true;
       std::vector<Eigen::Vector3f> both = std::move(fwd_points);
-      s.filterPoints(*back, *s.rear, rec, both);
+      s.filterPoints(*back, rear, rec, both);
       addCounts(rec.stereo_work, back->work);
       step = s.gestaltStep(std::move(both), rec);
       if (!step) {
@@ -266,7 +256,7 @@ TraverseSummary Traverse::run(
         break;
       }
     }
-    s.map = step->map;
+    s.state.map = step->map;
     rec.chosen = step->chosen;
     rec.command = step->command;
     rec.waypoint = step->waypoint;
@@ -279,57 +269,60 @@ TraverseSummary Traverse::run(
       // Every arc and turn is vetoed: stop here (not driven).
       rec.true_after = rec.true_before;
       rec.estimate_after = rec.estimate_before;
-      rec.distance_to_goal = s.rover.distanceToGoal();
-      rec.path_length = s.rover.pathLength();
+      rec.distance_to_goal = truth.distance_to_goal;
+      rec.path_length = truth.path_length;
       rec.odometry_error = std::hypot(rec.true_before.x - rec.estimate_before.x,
                                       rec.true_before.y - rec.estimate_before.y);
+      finishRecord(rec);
       sum.cycles = c + 1;
       s.records.push_back(rec);
       if (on_cycle) {
-        const CycleView view{s.records.back(), left, *fwd, *step, s.front.models(), &s.scene};
+        const CycleView view{s.records.back(), front.left, *fwd, *step, front.models};
         on_cycle(s.records.back(), &view);  // always worth a picture
       }
       sum.end = TraverseEnd::kNoSafeArc;
       break;
     }
     const auto t0 = Clock::now();
-    const world::Motion motion =
-        step->command.kind == nav::ArcKind::kPointTurn
-            ? world::Motion::pointTurn(step->command.turn)
-            : world::Motion::arc(step->command.curvature, step->command.length);
-    const world::MotionOutcome out = s.rover.execute(motion);
+    const Tick drive_start = s.mission.now();
+    s.state.estimate = s.ports.mobility->drive(step->command);
+    s.mission.spend(Tick::fromSeconds(s.mission.models().drive_s), "drive");
+    rec.drive = s.mission.now() - drive_start;
     rec.host_drive_ms = msSince(t0);
-    rec.true_after = out.true_pose;
-    rec.estimate_after = out.odometry_pose;
-    rec.hazards = out.hazards;
-    rec.distance_to_goal = out.distance_to_goal;
-    rec.path_length = out.path_length;
-    rec.odometry_error = out.odometry_error;
+    truth = s.ports.truth->truth();
+    rec.true_after = truth.true_pose;
+    rec.estimate_after = s.state.estimate;
+    rec.hazards = truth.hazards;
+    rec.distance_to_goal = truth.distance_to_goal;
+    rec.path_length = truth.path_length;
+    rec.odometry_error =
+        std::hypot(truth.true_pose.x - s.state.estimate.x, truth.true_pose.y - s.state.estimate.y);
+    finishRecord(rec);
 
     sum.cycles = c + 1;
-    sum.path_length = out.path_length;
-    sum.final_distance = out.distance_to_goal;
-    sum.final_estimated_distance = estimatedDistance(out.odometry_pose);
-    sum.hazards |= out.hazards;
+    sum.path_length = truth.path_length;
+    sum.final_distance = truth.distance_to_goal;
+    sum.final_estimated_distance = distance(s.state.estimate);
+    sum.hazards |= truth.hazards;
     s.records.push_back(rec);
     if (on_cycle) {
       const bool picture = s.params.picture_every > 0 && c % s.params.picture_every == 0;
       if (picture) {
-        const CycleView view{s.records.back(), left, *fwd, *step, s.front.models(), &s.scene};
+        const CycleView view{s.records.back(), front.left, *fwd, *step, front.models};
         on_cycle(s.records.back(), &view);
       } else {
         on_cycle(s.records.back(), nullptr);
       }
     }
-    if (sum.final_distance <= s.scenario.goal_tolerance) {
+    if (sum.final_distance <= s.setup.goal_tolerance) {
       sum.end = TraverseEnd::kReachedGoal;
       break;
     }
-    if (sum.final_estimated_distance <= s.scenario.goal_tolerance) {
+    if (sum.final_estimated_distance <= s.setup.goal_tolerance) {
       sum.end = TraverseEnd::kArrivedOffGoal;
       break;
     }
-    if (out.hazards && s.params.stop_at_hazard) {
+    if (truth.hazards && s.params.stop_at_hazard) {
       sum.end = TraverseEnd::kHazard;
       break;
     }

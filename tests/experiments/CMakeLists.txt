@@ -1,3 +1,6 @@
 ftsim_test(test_experiments_throughput SOURCES test_throughput.cpp DEPS ftsim::experiments ftsim::app)
 add_dependencies(test_experiments_throughput ftsim-coproc)
 target_include_directories(test_experiments_throughput PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+ftsim_test(test_experiments_traverse SOURCES test_traverse.cpp DEPS ftsim::experiments ftsim::app)
+ftsim_test(test_experiments_host_load SOURCES test_host_load.cpp DEPS ftsim::experiments ftsim::app)
+add_dependencies(test_experiments_host_load ftsim-coproc)

@@ -159,7 +159,7 @@ TEST(Throughput, TraverseSurvivesAKilledAndAFrozenWorkerWithTheFaultFreeArcs) {
   tp.max_cycles = 3;
   tp.picture_every = 0;
   InProcessComputer golden_computer;
-  Traverse golden(scenario, c.world, c.gestalt, tp, golden_computer);
+  YardTraverse golden(scenario, c.world, c.gestalt, tp, golden_computer, masterOnlyModels());
   golden.run();
 
   SupervisionParams sup = c.supervision;
@@ -185,7 +185,10 @@ TEST(Throughput, TraverseSurvivesAKilledAndAFrozenWorkerWithTheFaultFreeArcs) {
   RedundancyParams rp;
   rp.policy = Policy::kDmrSpatial;
   PolicyComputer computer(rp, runner);
-  Traverse t(scenario, c.world, c.gestalt, tp, computer);
+  MissionModels models = masterOnlyModels();
+  const ProcessorModel& g4 = processorsIn("configs/processors").at("g4-7400-500");
+  models.coprocessors = {&g4, &g4};
+  YardTraverse t(scenario, c.world, c.gestalt, tp, computer, models);
   const TraverseSummary sum = t.run();
   EXPECT_EQ(sum.cycles, 3);  // the traverse went on
   ASSERT_EQ(t.records().size(), golden.records().size());

@@ -18,6 +18,12 @@ bool EventQueue::step() {
   return true;
 }
 
+bool EventQueue::runUntil(const std::function<bool()>& done) {
+  while (!done())
+    if (!step()) return false;
+  return true;
+}
+
 Tick EventQueue::run() {
   while (step()) {
   }

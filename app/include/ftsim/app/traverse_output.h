@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "ftsim/app/config.h"
+#include "ftsim/experiments/simulated_rover.h"
 #include "ftsim/rh_proc/traverse.h"
 
 namespace ftsim::app {
@@ -30,7 +31,9 @@ std::string cycleCsvHeader();
 std::string cycleCsvRow(const CycleRecord& r);
 
 /// The diagnostic picture of one cycle (BGR).
-cv::Mat diagnosticPicture(const CycleView& view, const nav::GestaltParams& gestalt);
+/// `scene` (may be null) adds the true rocks.
+cv::Mat diagnosticPicture(const CycleView& view, const nav::GestaltParams& gestalt,
+                          const world::Scene* scene = nullptr);
 /// The traverse map of a finished traverse (BGR).
 cv::Mat traverseMap(const world::Scene& scene, const world::ScenarioParams& s,
                     const world::RoverParams& rover, const std::vector<CycleRecord>& records,
@@ -39,14 +42,16 @@ cv::Mat traverseMap(const world::Scene& scene, const world::ScenarioParams& s,
 class TraverseWriter {
  public:
   /// `dir` empty: write nothing. The directory is created if needed.
-  TraverseWriter(std::string dir, const world::ScenarioParams& scenario, const Config& config);
+  TraverseWriter(std::string dir, const world::ScenarioParams& scenario, const Config& config,
+                 const world::Scene* scene = nullptr);
   void cycle(const CycleRecord& r, const CycleView* picture);
-  void finish(const Traverse& t, const TraverseSummary& sum);
+  void finish(const experiments::YardTraverse& t, const TraverseSummary& sum);
 
  private:
   std::string dir_;
   world::ScenarioParams scenario_;
   const Config& config_;
+  const world::Scene* scene_;
   std::string csv_, jsonl_;
 };
 

@@ -64,6 +64,8 @@ Bytes encode(const GestaltJob& job);
 GestaltJob decodeGestaltJob(std::span<const std::uint8_t> body);
 Bytes encodeGestaltResult(const nav::GestaltOutput& result);
 nav::GestaltOutput decodeGestaltResult(std::span<const std::uint8_t> body);
+/// The canonical encoding of a map (as it travels inside jobs and results).
+Bytes encodeMap(const nav::MapState& map);
 
 /// The executors (used by executeJob and by the master for its own runs).
 /// They throw DecodeError for a malformed body and ftsim::InputError /

@@ -18,7 +18,8 @@
 #include <vector>
 
 #include "ftsim/base/params.h"
-#include "ftsim/rh_proc/job_timing.h"
+#include "ftsim/experiments/simulated_rover.h"
+#include "ftsim/rh_proc/mission.h"
 #include "ftsim/rh_proc/redundancy.h"
 #include "ftsim/rh_proc/traverse.h"
 #include "ftsim/rh_proc/worker_pool.h"
@@ -29,6 +30,7 @@ using rh_proc::BusParams;
 using rh_proc::CycleRecord;
 using rh_proc::DecisionCounts;
 using rh_proc::MasterCostParams;
+using rh_proc::MissionModels;
 using rh_proc::Policy;
 using rh_proc::ProcessorModel;
 using rh_proc::Recovery;
@@ -89,6 +91,7 @@ struct ThroughputParams {
   double acquisition_s = 8.974;
   double drive_s = 15.0;  ///< [s] per step. Seed Table 2: "Done driving commanded arc" 15 s
   MasterCostParams master_costs;
+  coproc::ToleranceParams tolerance;  ///< for architectures with tolerant: true
   std::vector<ArchitectureParams> architectures = defaultArchitectures();
 
   template <class V>
@@ -102,10 +105,13 @@ struct ThroughputParams {
     v("acquisition-s", acquisition_s, "s",
       "image acquisition per stereo pair (seed Table 2); >= 0");
     v("drive-s", drive_s, "s", "driving one step (seed Table 2); >= 0");
-    v.section("master-costs", master_costs, "the master's own work per job");
+    v.section("master-costs", master_costs, "the master's own work per job and its watchdog");
+    v.section("tolerance", tolerance, "tolerant comparison of replicas (tolerant architectures)");
     v("architectures", architectures, "", "computer architectures to compare");
   }
   ParamCheck validate() const;
+  /// The master processor of the baseline architecture ("rad750-133" by default).
+  std::string baselineMaster() const;
 };
 
 struct ArchitectureResult {
@@ -118,7 +124,8 @@ struct ArchitectureResult {
   double gestalt_s = 0;       ///< [s] of compute_s: GESTALT jobs
   double acquisition_s = 0;   ///< [s] per cycle (rear pairs included)
   double drive_s = 0;         ///< [s] per cycle
-  double cycle_s = 0;         ///< [s] compute + acquisition + drive
+  double cycle_s = 0;         ///< [s] compute + acquisition + drive (mission clock, per cycle)
+  double mission_s = 0;       ///< [s] mission time at the end of the last cycle
   double metres = 0;          ///< [m] true distance driven
   double cycles_per_hour = 0;
   double metres_per_hour = 0;
@@ -133,11 +140,27 @@ struct ArchitectureResult {
   TraverseEnd end = TraverseEnd::kBudget;
 };
 
-/// The modelled times of one architecture's cycles (no processes: the
-/// records carry every execution and its work). `processors` by name.
-void chargeModelledTime(ArchitectureResult& r, const std::vector<CycleRecord>& records,
-                        const std::map<std::string, ProcessorModel>& processors,
-                        const BusParams& bus, const ThroughputParams& params);
+/// The modelled times of one architecture's cycles, read from the mission
+/// clock's records (no processes, no replay).
+void summariseModelledTime(ArchitectureResult& r, const std::vector<CycleRecord>& records);
+
+/// The mission clock's models of an architecture (processors by name).
+/// Throws ConfigError for an unknown processor.
+MissionModels missionModels(const ArchitectureParams& a,
+                            const std::map<std::string, ProcessorModel>& processors,
+                            const BusParams& bus, const ThroughputParams& params);
+
+/// One architecture's traverse records: the cycles it drove, in mission
+/// time. Spawns (and shuts down) its workers. For tests and `throughput`.
+std::vector<CycleRecord> runArchitecture(
+    const ArchitectureParams& a, const ThroughputParams& params, const world::WorldParams& world,
+    const nav::GestaltParams& gestalt, const TraverseParams& traverse,
+    const SupervisionParams& supervision, ArchitectureResult* result = nullptr);
+
+/// Every record field a host could change removed: the records as text, one
+/// line per cycle and job (mission times, decisions, digests, poses). Equal
+/// for runs that decided the same things at the same modelled instants.
+std::string modelledRecordText(const std::vector<CycleRecord>& records);
 
 /// Runs every architecture and fills the comparisons. Throws ConfigError
 /// for unknown processors, buses or scenario files.

@@ -12,7 +12,9 @@
 // heterogeneous co-processors — when a job-specific comparison says so. On a
 // mismatch or a lost replica the policy retries (bounded), adds a replica and
 // votes 2 of 3, or falls back to the master, as configured. Every decision is
-// a counted outcome; nothing here throws for a modelled fault.
+// a counted outcome; nothing here throws for a modelled fault. The whole
+// exchange runs on the mission clock (mission.h): a replica is lost when its
+// modelled deadline passes, never because the host was slow.
 //
 // Single-threaded.
 #pragma once
@@ -26,6 +28,7 @@
 
 #include "ftsim/base/params.h"
 #include "ftsim/coproc/jobs.h"
+#include "ftsim/rh_proc/mission.h"
 #include "ftsim/rh_proc/worker_pool.h"
 #include "ftsim/voter/vote.h"
 
@@ -89,19 +92,52 @@ struct DecisionCounts {
   }
 };
 
+/// One replica of a job as the master hands it out: where it runs, which
+/// replica and round it is, and its input. Replicas of one job share one
+/// body (nothing is copied per replica); a runner wrapper (fault injector)
+/// may give one replica a body of its own.
+struct ReplicaRequest {
+  int slot = 0;     ///< co-processor slot
+  int replica = 0;  ///< index of this execution within the job (0, 1, 2, …)
+  int round = 0;    ///< 0 for the first round, +1 per retry
+  JobBody body;
+};
+
 /// One execution of the job: on a co-processor slot, or on the master (slot −1).
 struct Execution {
   int slot = -1;
   std::string processor;
+  int replica = 0;            ///< index within the job
   int round = 0;              ///< 0 for the first round, +1 per retry
-  bool completed = false;     ///< a result with status ok came back
+  bool completed = false;     ///< a result with status ok came back (in modelled time)
+  bool rejected = false;      ///< the worker answered, with a failure status
   std::size_t bytes_in = 0;   ///< job bytes sent [bytes]
   std::size_t bytes_out = 0;  ///< result bytes returned [bytes]
   coproc::Bytes result;       ///< result body (canonical encoding)
   voter::Digest digest;
-  int attempts = 0;  ///< dispatches the pool made (respawns included)
+  WorkVector work;          ///< what the result says it did (its modelled duration)
+  bool work_known = false;  ///< false: the result did not decode (charged as expected)
+  int attempts = 0;         ///< dispatches the pool made (respawns included)
   std::vector<LossEvent> losses;
-  double host_ms = 0;  ///< [ms] host time of this execution
+  double host_ms = 0;  ///< [ms] host time of this execution (never used for decisions)
+  // Modelled, filled on the mission clock:
+  Tick start;              ///< handed to its processor
+  Tick end;                ///< its result reached the master, or its loss was detected
+  Tick deadline;           ///< the watchdog's modelled deadline (co-processors)
+  bool timed_out = false;  ///< ran to the end on the host but past its modelled deadline
+  int heartbeats = 0;      ///< keyed pings answered while it ran
+};
+
+/// Modelled time of one job.
+struct JobTime {
+  Tick start, end;  ///< when the job was handed over / its result accepted
+  /// The critical path with free dispatch, transfers, digests and votes:
+  /// per stage (round, added replica, fallback) the busiest processor.
+  Tick compute_only;
+  double replica_compute_s = 0;  ///< Σ processor time of every execution (processor-seconds)
+  double transfer_s = 0;         ///< Σ bus time
+  double master_overhead_s = 0;  ///< Σ dispatch + digest + vote time on the master
+  Tick elapsed() const { return end - start; }
 };
 
 struct JobDecision {
@@ -109,25 +145,60 @@ struct JobDecision {
   int accepted_from = -1;                 ///< index into executions
   std::vector<Execution> executions;
   DecisionCounts counts;
+  JobTime time;  ///< on the mission clock
 };
 
 /// Where replicas run. The real one dispatches to a WorkerPool and runs the
-/// master's own executions in-process; tests script it.
+/// master's own executions in-process; tests script it; fault injectors wrap
+/// it (ReplicaRunnerWrapper) to corrupt one replica's input or output.
 class ReplicaRunner {
  public:
   virtual ~ReplicaRunner() = default;
-  /// Runs the job once per entry of `slots` (same slot twice = one after the
-  /// other); returns one Execution per entry.
-  virtual std::vector<Execution> runOnCoprocessors(coproc::JobKind kind, const coproc::Bytes& body,
-                                                   const std::vector<int>& slots) = 0;
+  /// Runs every replica (same slot twice = one after the other); returns one
+  /// Execution per request, in order, with slot, replica and round set.
+  virtual std::vector<Execution> runOnCoprocessors(coproc::JobKind kind,
+                                                   std::vector<ReplicaRequest> replicas) = 0;
   /// Runs the job on the master.
-  virtual Execution runOnMaster(coproc::JobKind kind, const coproc::Bytes& body) = 0;
+  virtual Execution runOnMaster(coproc::JobKind kind, const JobBody& body) = 0;
   virtual int coprocessors() const = 0;
+};
+
+/// Forwards everything to an inner runner; injectors override what they need.
+class ReplicaRunnerWrapper : public ReplicaRunner {
+ public:
+  explicit ReplicaRunnerWrapper(ReplicaRunner& inner) : inner_(inner) {}
+  std::vector<Execution> runOnCoprocessors(coproc::JobKind kind,
+                                           std::vector<ReplicaRequest> replicas) override {
+    return inner_.runOnCoprocessors(kind, std::move(replicas));
+  }
+  Execution runOnMaster(coproc::JobKind kind, const JobBody& body) override {
+    return inner_.runOnMaster(kind, body);
+  }
+  int coprocessors() const override { return inner_.coprocessors(); }
+
+ protected:
+  ReplicaRunner& inner_;
 };
 
 /// Runs the job's executor in this process, as the master does for itself.
 Execution executeOnMaster(coproc::JobKind kind, const coproc::Bytes& body,
                           const std::string& master);
+/// Fills result-derived fields (work, digest) of a completed execution.
+void describeResult(coproc::JobKind kind, Execution& e);
+
+/// Runs every job on the master (master-only: no co-processors).
+class MasterRunner : public ReplicaRunner {
+ public:
+  explicit MasterRunner(std::string master_processor) : master_(std::move(master_processor)) {}
+  std::vector<Execution> runOnCoprocessors(coproc::JobKind, std::vector<ReplicaRequest>) override;
+  Execution runOnMaster(coproc::JobKind kind, const JobBody& body) override {
+    return executeOnMaster(kind, body.bytes(), master_);
+  }
+  int coprocessors() const override { return 0; }
+
+ private:
+  std::string master_;
+};
 
 /// Runs jobs on a WorkerPool; master executions run the same executor
 /// in-process.
@@ -135,12 +206,15 @@ class PoolRunner : public ReplicaRunner {
  public:
   PoolRunner(WorkerPool& pool, std::string master_processor)
       : pool_(pool), master_(std::move(master_processor)) {}
-  std::vector<Execution> runOnCoprocessors(coproc::JobKind kind, const coproc::Bytes& body,
-                                           const std::vector<int>& slots) override;
-  Execution runOnMaster(coproc::JobKind kind, const coproc::Bytes& body) override;
+  std::vector<Execution> runOnCoprocessors(coproc::JobKind kind,
+                                           std::vector<ReplicaRequest> replicas) override;
+  Execution runOnMaster(coproc::JobKind kind, const JobBody& body) override {
+    return executeOnMaster(kind, body.bytes(), master_);
+  }
   int coprocessors() const override { return pool_.size(); }
-  /// Expected host time per job kind, learnt from completed jobs (deadlines).
-  std::chrono::milliseconds expected(coproc::JobKind kind) const;
+  /// Expected host time per job kind, learnt from completed jobs: only the
+  /// pool's safety net for a really stuck worker uses it, never a decision.
+  std::chrono::milliseconds expectedHost(coproc::JobKind kind) const;
 
  private:
   WorkerPool& pool_;
@@ -151,8 +225,12 @@ class PoolRunner : public ReplicaRunner {
 /// Decides whether two results of one job agree in tolerant mode.
 using TolerantCompare = std::function<bool(const coproc::Bytes&, const coproc::Bytes&)>;
 
-/// Runs one job under the policy and decides which result to trust.
-JobDecision runRedundant(const RedundancyParams& params, ReplicaRunner& runner,
+/// Runs one job under the policy on the mission clock, from mission.now()
+/// until the master trusts a result (or has none), and decides which result
+/// to trust. Every replica's modelled execution, transfer, digest and vote is
+/// an event; retries, added replicas and fallback start after the vote that
+/// asked for them.
+JobDecision runRedundant(const RedundancyParams& params, ReplicaRunner& runner, Mission& mission,
                          coproc::JobKind kind, const coproc::Bytes& body,
                          const TolerantCompare& tolerant = nullptr);
 

@@ -1,16 +1,23 @@
-// The closed navigation loop of one traverse:
+// The closed navigation loop of one traverse — the master's flight software:
 //
-//   render the stereo pair at the rover's TRUE pose (world)
+//   acquire the stereo pair (CameraPort; the simulated world renders it at
+//   the rover's TRUE pose)
 //   → StereoJob → range points (rover frame)
 //   → GestaltJob with the ODOMETRY pose estimate and the master's map
 //     (and, when the best forward vote is below min-fwd-threshold, the rear
 //     pair's points as well)
-//   → the chosen arc, driven one step with slip (world) → next cycle
+//   → the chosen arc, driven one step (MobilityPort; the world adds slip)
+//   → next cycle
 //
 // until the true position is within the goal tolerance, the odometry
 // estimate says it is (the rover stops there: arrived-off-goal), the rover
-// enters a hazard (ground truth), GESTALT finds no safe arc, or the cycle
+// enters a hazard (ground truth, read through GroundTruthPort by the
+// experiment's end conditions only), GESTALT finds no safe arc, or the cycle
 // budget runs out.
+//
+// Everything runs on the mission clock (mission.h): acquisition, every job
+// under its redundancy policy, the drive step. Cycle and job records carry
+// mission time, and the master's state digest after each cycle.
 //
 // In front of GESTALT the master filters the range points as a real rover's
 // navigation software would: points over the rover's own footprint (its
@@ -18,13 +25,14 @@
 // they hide) are masked, and points beyond max-point-range from their pair
 // are dropped (see TraverseParams for the measured errors behind it).
 //
-// Jobs go through a JobComputer: in-process on the master (issue "GESTALT,
-// fault-free, in one process") or through a redundancy policy on worker
-// processes — the loop is the same, so both accept the same arcs. The
-// authoritative map and pose estimate stay here, on the master.
+// Jobs go through a JobComputer: on the master alone or through a redundancy
+// policy on worker processes — the loop is the same, so all accept the same
+// arcs. The authoritative state (MasterState: map, pose estimate) stays
+// here, on the master.
 //
 // Deterministic for a scenario seed: the same config and seed give the same
-// records (host times excepted). Single-threaded; one Traverse per thread.
+// records (host times excepted) on a quiet or a loaded host. Single-threaded;
+// one Traverse per thread.
 #pragma once
 
 #include <functional>
@@ -37,11 +45,11 @@
 #include "ftsim/coproc/job_kinds.h"
 #include "ftsim/coproc/nav_jobs.h"
 #include "ftsim/nav/gestalt_params.h"
-#include "ftsim/rh_proc/job_timing.h"
+#include "ftsim/rh_proc/master_state.h"
+#include "ftsim/rh_proc/mission.h"
+#include "ftsim/rh_proc/ports.h"
 #include "ftsim/rh_proc/redundancy.h"
 #include "ftsim/vision/stereo_params.h"
-#include "ftsim/world/scenario.h"
-#include "ftsim/world/world_params.h"
 
 namespace ftsim::rh_proc {
 
@@ -73,7 +81,7 @@ struct TraverseParams {
   template <class V>
   void visit(V& v) {
     v("camera", camera, "",
-      "stereo pair imaged every cycle (front-haz, front-nav, rear-haz, body)");
+      "stereo pair imaged every cycle (front-haz, front-nav, rear-haz, body: world.cameras)");
     v("rear-camera", rear_camera, "",
       "pair added when the best forward vote is below min-fwd-threshold; '' = none");
     v("max-cycles", max_cycles, "", "navigation cycles before the traverse gives up; > 0");
@@ -88,47 +96,57 @@ struct TraverseParams {
   ParamCheck validate() const;
 };
 
-/// Runs one job and says which result to trust (see redundancy.h).
+/// Runs one job on the mission clock and says which result to trust (see
+/// redundancy.h).
 class JobComputer {
  public:
   virtual ~JobComputer() = default;
-  virtual JobDecision run(coproc::JobKind kind, const coproc::Bytes& body) = 0;
+  virtual JobDecision run(Mission& mission, coproc::JobKind kind, const coproc::Bytes& body) = 0;
 };
 
-/// Everything on the master, in this process (master-only policy).
-class InProcessComputer : public JobComputer {
- public:
-  explicit InProcessComputer(std::string master = "rad750-133") : master_(std::move(master)) {}
-  JobDecision run(coproc::JobKind kind, const coproc::Bytes& body) override;
-
- private:
-  std::string master_;
-};
-
-/// Jobs through a redundancy policy on co-processors (worker processes).
+/// Jobs through a redundancy policy (master-only included).
 class PolicyComputer : public JobComputer {
  public:
-  PolicyComputer(const RedundancyParams& params, ReplicaRunner& runner)
-      : params_(params), runner_(runner) {}
-  JobDecision run(coproc::JobKind kind, const coproc::Bytes& body) override;
+  PolicyComputer(const RedundancyParams& params, ReplicaRunner& runner,
+                 const coproc::ToleranceParams& tolerance = {})
+      : params_(params), runner_(runner), tolerance_(tolerance) {}
+  JobDecision run(Mission& mission, coproc::JobKind kind, const coproc::Bytes& body) override;
 
  private:
   RedundancyParams params_;
   ReplicaRunner& runner_;
+  coproc::ToleranceParams tolerance_;
+};
+
+/// Everything on the master, in this process (the master-only policy).
+class InProcessComputer : public JobComputer {
+ public:
+  explicit InProcessComputer(std::string master = "rad750-133");
+  JobDecision run(Mission& mission, coproc::JobKind kind, const coproc::Bytes& body) override {
+    return policy_.run(mission, kind, body);
+  }
+
+ private:
+  MasterRunner runner_;
+  PolicyComputer policy_;
 };
 
 /// One job of a cycle, as the master saw it.
 struct JobRecord {
   coproc::JobKind kind = coproc::JobKind::kStereo;
   std::size_t body_bytes = 0;
-  JobDecision decision;
-  WorkVector work;  ///< of the accepted result
+  JobDecision decision;  ///< with its mission times (decision.time)
+  WorkVector work;       ///< of the accepted result
+  Tick acquisition;      ///< [mission time] image acquisition before a stereo job; 0 otherwise
   double host_ms = 0;
 };
 
 /// What happened in one navigation cycle.
 struct CycleRecord {
   int cycle = 0;
+  Tick start, end;             ///< mission time at the cycle's start and after its drive
+  Tick drive;                  ///< [mission time] spent driving
+  voter::Digest state_digest;  ///< MasterState::digest() at the end of the cycle
   vision::Pose true_before, estimate_before;  ///< at imaging time
   vision::Pose true_after, estimate_after;    ///< after driving
   std::uint32_t chosen = 0;
@@ -188,13 +206,26 @@ struct CycleView {
   const coproc::StereoJobResult& stereo;   ///< forward pair
   const nav::GestaltOutput& gestalt;       ///< accepted step
   const vision::StereoModels& raw_models;  ///< forward pair, rover frame
-  const world::Scene* scene = nullptr;     ///< ground truth, for drawing (may be null)
 };
+
+/// What the flight software is told about its task and its body.
+struct FlightSetup {
+  Eigen::Vector2d goal{0, 0};   ///< [m] world x, y of the commanded goal
+  double goal_tolerance = 0.5;  ///< [m] the rover stops when its estimate is this close
+  double rover_length = 1.04;   ///< [m] body length (self mask)
+  double rover_width = 0.84;    ///< [m] body width (self mask)
+  std::uint64_t seed = 0;       ///< the scenario seed, for the summary
+};
+
+/// Sees (and may change) the master's state at the start of every cycle,
+/// before imaging: the seam a master-state fault injector uses.
+using StateHook = std::function<void(int cycle, MasterState& state)>;
 
 class Traverse {
  public:
-  Traverse(const world::ScenarioParams& scenario, const world::WorldParams& world,
-           const nav::GestaltParams& gestalt, const TraverseParams& params, JobComputer& computer);
+  /// Ports and mission must outlive the traverse.
+  Traverse(const TraverseParams& params, const nav::GestaltParams& gestalt, FlightSetup setup,
+           RoverPorts ports, JobComputer& computer, Mission& mission);
   ~Traverse();
 
   /// Runs the whole traverse. `on_cycle` sees every cycle; `picture_due`
@@ -202,7 +233,8 @@ class Traverse {
   TraverseSummary run(
       const std::function<void(const CycleRecord&, const CycleView* picture)>& on_cycle = nullptr);
 
-  const world::Scene& scene() const;
+  void setStateHook(StateHook hook);
+  const MasterState& masterState() const;
   const std::vector<CycleRecord>& records() const;
 
  private:

@@ -20,7 +20,8 @@ namespace ftsim::timing {
 
 /// Named priorities for events at the same tick (lower runs first): data
 /// arriving completes before a processor starts new work, which comes before
-/// the master's bookkeeping and votes, and watchdog deadlines come last so a
+/// the master's bookkeeping and votes, then the rover's own activities
+/// (imaging, driving) and heartbeats; watchdog deadlines come last so a
 /// result arriving exactly at its deadline still counts.
 enum class EventPriority : std::uint8_t {
   kTransferDone = 0,
@@ -28,7 +29,9 @@ enum class EventPriority : std::uint8_t {
   kDispatch = 2,
   kMasterWork = 3,
   kVote = 4,
-  kDeadline = 5,
+  kRover = 5,      ///< image acquisition done, drive step done
+  kHeartbeat = 6,  ///< a keyed ping of a co-processor comes due
+  kDeadline = 7,
 };
 
 class EventQueue {
@@ -46,6 +49,9 @@ class EventQueue {
   Tick run();
   /// Runs the next event; false if there was none.
   bool step();
+  /// Runs events until `done()` holds (checked before each event); false if
+  /// the queue ran dry first.
+  bool runUntil(const std::function<bool()>& done);
 
   Tick now() const { return now_; }
   bool empty() const { return heap_.empty(); }

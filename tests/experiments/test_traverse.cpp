@@ -4,11 +4,13 @@
 // rejects bad parameters naming the key.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "ftsim/app/config.h"
 #include "ftsim/base/errors.h"
 #include "ftsim/coproc/nav_jobs.h"
+#include "ftsim/experiments/simulated_rover.h"
 #include "ftsim/rh_proc/traverse.h"
 
 namespace ftsim::rh_proc {
@@ -34,7 +36,8 @@ TraverseRun traverse(const world::ScenarioParams& s, int cycles) {
   tp.max_cycles = cycles;
   tp.picture_every = 0;
   InProcessComputer computer;
-  Traverse t(s, world::WorldParams{}, nav::GestaltParams{}, tp, computer);
+  experiments::YardTraverse t(s, world::WorldParams{}, nav::GestaltParams{}, tp, computer,
+                              experiments::masterOnlyModels());
   TraverseRun r;
   r.summary = t.run();
   r.records = t.records();
@@ -131,6 +134,54 @@ TEST(Traverse, BadParametersAreRejectedNamingTheKey) {
       EXPECT_NE(std::string(e.what()).find(c.key), std::string::npos) << e.what();
     }
   }
+}
+
+TEST(MasterState, DigestCoversTheMapThePoseEstimateAndTheCycle) {
+  MasterState a;
+  a.map = nav::initMap(nav::GestaltParams{}, vision::Pose{});
+  const voter::Digest d0 = a.digest();
+  EXPECT_EQ(MasterState(a).digest(), d0);
+  MasterState b = a;
+  b.map.moments[b.map.moments.size() / 2].sz += 0.01;
+  EXPECT_NE(b.digest(), d0);
+  MasterState c = a;
+  c.estimate.yaw = std::nextafter(c.estimate.yaw, 1.0);
+  EXPECT_NE(c.digest(), d0);
+  MasterState e = a;
+  ++e.cycle;
+  EXPECT_NE(e.digest(), d0);
+}
+
+// The seam a master-state injector uses: a hook sees the state at the start
+// of every cycle. Changing the map there changes that cycle's state digest
+// against the golden run's (and the cycles before it stay equal).
+TEST(MasterState, AStateHookChangeShowsInTheCyclesDigest) {
+  TraverseParams tp;
+  tp.max_cycles = 3;
+  tp.picture_every = 0;
+  auto run = [&](bool corrupt) {
+    InProcessComputer computer;
+    experiments::YardTraverse t(easyScenario(3), world::WorldParams{}, nav::GestaltParams{}, tp,
+                                computer, experiments::masterOnlyModels());
+    if (corrupt)
+      t.flight().setStateHook([](int cycle, MasterState& s) {
+        if (cycle != 1) return;
+        // Raise the best-observed cell by 30 cm (an upset in its z sum).
+        auto best = std::max_element(s.map.moments.begin(), s.map.moments.end(),
+                                     [](const auto& a, const auto& b) { return a.n < b.n; });
+        best->sz += 0.3 * best->n;
+      });
+    t.run();
+    return t.records();
+  };
+  const auto golden = run(false), faulty = run(true);
+  ASSERT_EQ(golden.size(), 3u);
+  ASSERT_GE(faulty.size(), 2u);  // the bump may well end it early
+  EXPECT_EQ(faulty[0].state_digest, golden[0].state_digest);
+  EXPECT_NE(faulty[1].state_digest, golden[1].state_digest);
+  // Mission time runs on across cycles.
+  EXPECT_EQ(golden[1].start, golden[0].end);
+  EXPECT_GT(golden[2].end, golden[2].start);
 }
 
 }  // namespace
