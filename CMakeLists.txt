@@ -29,7 +29,7 @@ find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 
-# Libraries, lowest first: dependencies point one way (DESIGN.md) ------------
+# Libraries, lowest first: dependencies point one way (docs/architecture.md) ------------
 add_subdirectory(base)
 add_subdirectory(timing)
 add_subdirectory(vision)

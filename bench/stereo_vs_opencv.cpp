@@ -18,7 +18,7 @@
 // Accuracy: density = valid pixels / pixels with known truth, and the bad rate
 // = share of valid pixels more than 1 px from the truth, both over the pixels
 // with known truth right of the band where the whole range cannot be
-// searched (x < ndisp − 1 + window/2), as ../shared/data/README.md says.
+// searched (x < ndisp − 1 + window/2), as data/README.md says.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -44,7 +44,7 @@ using ftsim::JsonLine;
 using namespace ftsim::vision;
 using Clock = std::chrono::steady_clock;
 
-const std::string kData = FTSIM_SOURCE_DIR "/../shared/data/middlebury/";
+const std::string kData = FTSIM_SOURCE_DIR "/data/middlebury/";
 constexpr int kWindow = 7;
 
 cv::Mat readGrey(const std::string& path) {

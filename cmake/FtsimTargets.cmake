@@ -40,7 +40,7 @@ endfunction()
 
 # ftsim_test(<name> SOURCES ... DEPS ...): one GoogleTest binary registered
 # with CTest test by test (gtest_discover_tests), run from the source root so
-# tests can use ../shared/data paths like the CLI does.
+# tests can use data/ paths like the CLI does.
 function(ftsim_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})

@@ -4,7 +4,7 @@ ftsim_test(test_app_config
     test_cli.cpp
   DEPS ftsim::app)
 # End-to-end runs of the real binary (pipes and exit codes).
-set(navcam ${PROJECT_SOURCE_DIR}/../shared/data/mars/NRB_701383954RAS_F0933408NCAM00200M1.cahvor)
+set(navcam ${PROJECT_SOURCE_DIR}/data/mars/NRB_701383954RAS_F0933408NCAM00200M1.cahvor)
 add_test(NAME cli.camera_project_pipe
   COMMAND sh -c "printf '3.953083 0.737269 0\\n0.95 0.74 -10\\n' | $<TARGET_FILE:ftsim> camera project --model ${navcam}")
 set_tests_properties(cli.camera_project_pipe PROPERTIES

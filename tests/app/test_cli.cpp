@@ -88,7 +88,7 @@ TEST(Cli, CameraCheckPassesOnTheRealNavcam) {
   const Result r =
       run({"camera", "check", "--config", FTSIM_SOURCE_DIR "/configs/default.yaml", "--set",
            "camera-check.model=" FTSIM_SOURCE_DIR
-           "/../shared/data/mars/NRB_701383954RAS_F0933408NCAM00200M1.cahvor",
+           "/data/mars/NRB_701383954RAS_F0933408NCAM00200M1.cahvor",
            "--json"});
   EXPECT_EQ(r.code, kExitOk) << r.err;
   EXPECT_THAT(r.out, HasSubstr("\"pass\":true"));

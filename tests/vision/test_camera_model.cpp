@@ -142,7 +142,7 @@ TEST(CameraModel, HalvingMapsPixelCentresOfTheBoxFilteredImage) {
 
 TEST(CameraModel, RealNavcamProjectsAPointThreeMetresAheadIntoTheImage) {
   const CameraModel m = readCameraModel(
-      FTSIM_SOURCE_DIR "/../shared/data/mars/NRB_701383954RAS_F0933408NCAM00200M1.cahvor");
+      FTSIM_SOURCE_DIR "/data/mars/NRB_701383954RAS_F0933408NCAM00200M1.cahvor");
   EXPECT_EQ(m.type, CameraModelType::kCahvor);
   EXPECT_EQ(m.width, 1024);
   EXPECT_EQ(m.height, 1024);

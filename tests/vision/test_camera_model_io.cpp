@@ -13,7 +13,7 @@ namespace {
 using ::testing::HasSubstr;
 
 const char* kNavcam =
-    FTSIM_SOURCE_DIR "/../shared/data/mars/NRB_701383954RAS_F0933408NCAM00200M1.cahvor";
+    FTSIM_SOURCE_DIR "/data/mars/NRB_701383954RAS_F0933408NCAM00200M1.cahvor";
 
 std::string tempPath(const std::string& name) {
   return (std::filesystem::temp_directory_path() / ("ftsim_test_" + name)).string();

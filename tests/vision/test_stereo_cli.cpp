@@ -22,7 +22,7 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-const std::string kData = FTSIM_SOURCE_DIR "/../shared/data/";
+const std::string kData = FTSIM_SOURCE_DIR "/data/";
 const std::string kLeft = kData + "middlebury/tsukuba/scene1.row3.col3.ppm";
 const std::string kRight = kData + "middlebury/tsukuba/scene1.row3.col4.ppm";
 

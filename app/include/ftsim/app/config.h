@@ -32,7 +32,7 @@ using rh_proc::TraverseSummary;
 /// The camera-model self-check (`ftsim camera check`), run on a real model.
 struct CameraCheckParams {
   /// Camera model file in the JPL text format.
-  std::string model = "../shared/data/mars/NRB_701383954RAS_F0933408NCAM00200M1.cahvor";
+  std::string model = "data/mars/NRB_701383954RAS_F0933408NCAM00200M1.cahvor";
   double grid_step = 4.0;       ///< [px] spacing of the round-trip pixel grid, > 0
   double max_roundtrip = 1e-6;  ///< [px] largest allowed project∘unproject error, > 0
   double max_jacobian_rel =
