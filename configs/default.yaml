@@ -7,12 +7,14 @@ camera-check:
   max-jacobian-rel: 1.0e-5  # largest relative error of the analytic Jacobian
   probe-ahead: 3.0        # [m] a ground point this far ahead must image
 stereo:                   # the JPL stereo pipeline (seed section 2 steps 1-7; ftsim stereo)
+  # Defaults: x-gradient + max-cost 14, which beat StereoBM on Tsukuba and
+  # Cones (README); the seed's DoG is prefilter: dog, max-cost: 0.
   levels: 0               # pyramid levels, each a 2x2 box average halving the image
   ndisp: 64               # [px] disparities searched at the output level
   min-disparity: 0        # [px] smallest disparity searched
   depth-range: [0, 0]     # [m] near, far depth; both > 0 replace ndisp/min-disparity (needs models)
   window: 7               # [px] odd side of the square SAD window
-  prefilter: dog          # dog (the seed's Laplacian approximation) or x-gradient (StereoBM's)
+  prefilter: x-gradient   # x-gradient (StereoBM's) or dog (the seed's Laplacian approximation)
   dog-inner: 1            # [px] box side of the narrow Gaussian of the DoG (1 = the pixel)
   dog-outer: 5            # [px] box side of the wide Gaussian of the DoG
   prefilter-cap: 31       # prefilter responses are clamped to +-cap
@@ -20,7 +22,7 @@ stereo:                   # the JPL stereo pipeline (seed section 2 steps 1-7; f
   lr-check: true          # left/right line-of-sight check
   lr-tolerance: 1         # [px] largest accepted |dL - dR(x - dL)|
   uniqueness: 0           # [%] reject when a disparity >= 2 px away costs at most this much more; 0 = off
-  max-cost: 0             # reject when the best SAD exceeds this x window area; 0 = off
+  max-cost: 14            # reject when the best SAD exceeds this x window area; 0 = off
   blob-min-pixels: 100    # [px] connected regions of similar disparity smaller than this vanish
   blob-min-percent: 0     # [%] the same as a share of the image; the larger applies
   blob-max-step: 1.0      # [px] 4-neighbours join a region when |dd| <= this

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "ftsim/app/cli.h"
+#include "ftsim/app/config.h"
 #include "ftsim/base/errors.h"
 #include "ftsim/base/file_io.h"
 #include "ftsim/base/json.h"
@@ -45,6 +46,12 @@ void stereoOptions(po::options_description& d) {
                                   "odd SAD window side [px] (default: stereo.window, 7)")(
       "levels", po::value<int>()->value_name("K"),
       "pyramid levels, each halving the images (default: stereo.levels, 0)")(
+      "prefilter", po::value<std::string>()->value_name("P"),
+      "x-gradient (with max-cost 14, the measured best) or dog (the seed's, with max-cost 0) "
+      "(default: stereo.prefilter and stereo.max-cost, x-gradient and 14)")(
+      "max-cost", po::value<int>()->value_name("C"),
+      "reject a match whose SAD exceeds C times the window area, 0 = off (default: the "
+      "prefilter's, else stereo.max-cost)")(
       "out-disparity", po::value<std::string>()->value_name("FILE"),
       "write the disparity: .pfm float32 with +inf invalid, or .png 16-bit disparity x 16 with 0 "
       "invalid (default: none)")("out-points", po::value<std::string>()->value_name("FILE"),
@@ -115,6 +122,25 @@ int runStereo(const CommandContext& ctx) {
     const int k = vm["levels"].as<int>();
     if (k < 0 || k > 8) throw InputError("--levels " + std::to_string(k) + ": expected 0-8");
     p.levels = k;
+  }
+  if (vm.count("prefilter")) {
+    // A prefilter comes with the max-cost it was measured with: SAD scales
+    // differ between the two, so a cut tuned for one is wrong for the other.
+    const std::string f = vm["prefilter"].as<std::string>();
+    if (f == "x-gradient") {
+      p.prefilter = Prefilter::kXGradient;
+      p.max_cost = kStereoXGradientMaxCost;
+    } else if (f == "dog") {
+      p.prefilter = Prefilter::kDog;
+      p.max_cost = StereoParams{}.max_cost;
+    } else {
+      throw InputError("--prefilter " + f + ": expected x-gradient or dog");
+    }
+  }
+  if (vm.count("max-cost")) {
+    const int c = vm["max-cost"].as<int>();
+    if (c < 0) throw InputError("--max-cost " + std::to_string(c) + ": expected 0 (off) or more");
+    p.max_cost = c;
   }
   if (const ParamCheck e = p.validate())
     throw InputError("stereo." + e->key + " = '" + e->value + "': expected " + e->expected);
@@ -188,6 +214,8 @@ int runStereo(const CommandContext& ctx) {
         .add("level", r.level)
         .add("min_disparity_px", r.min_disparity)
         .add("num_disparities", r.num_disparities)
+        .add("prefilter", p.prefilter == Prefilter::kDog ? "dog" : "x-gradient")
+        .add("max_cost", p.max_cost)
         .add("valid", r.filters.valid)
         .add("valid_pct_of_band", valid_pct)
         .add("rejected_range_end", r.filters.range_end)
@@ -209,21 +237,22 @@ int runStereo(const CommandContext& ctx) {
     return kExitOk;
   }
   char buf[512];
-  std::snprintf(
-      buf, sizeof buf,
-      "stereo         %d x %d px at level %d, disparities %d-%d, window %d, %s prefilter\n"
-      "valid          %lld px (%.1f %% of the searchable band)\n"
-      "rejected       range end %lld, left/right %lld, flat %lld, ambiguous %lld, "
-      "high cost %lld, blob %lld (%lld regions)\n"
-      "points         %zu\n",
-      r.size.width, r.size.height, r.level, r.min_disparity,
-      r.min_disparity + r.num_disparities - 1, p.window,
-      p.prefilter == Prefilter::kDog ? "DoG" : "x-gradient",
-      static_cast<long long>(r.filters.valid), valid_pct,
-      static_cast<long long>(r.filters.range_end), static_cast<long long>(r.filters.left_right),
-      static_cast<long long>(r.filters.flat), static_cast<long long>(r.filters.ambiguous),
-      static_cast<long long>(r.filters.high_cost), static_cast<long long>(r.filters.blob),
-      static_cast<long long>(r.filters.blob_regions), r.points.size());
+  std::snprintf(buf, sizeof buf,
+                "stereo         %d x %d px at level %d, disparities %d-%d, window %d, %s "
+                "prefilter, max-cost %d\n"
+                "valid          %lld px (%.1f %% of the searchable band)\n"
+                "rejected       range end %lld, left/right %lld, flat %lld, ambiguous %lld, "
+                "high cost %lld, blob %lld (%lld regions)\n"
+                "points         %zu\n",
+                r.size.width, r.size.height, r.level, r.min_disparity,
+                r.min_disparity + r.num_disparities - 1, p.window,
+                p.prefilter == Prefilter::kDog ? "DoG" : "x-gradient", p.max_cost,
+                static_cast<long long>(r.filters.valid), valid_pct,
+                static_cast<long long>(r.filters.range_end),
+                static_cast<long long>(r.filters.left_right),
+                static_cast<long long>(r.filters.flat), static_cast<long long>(r.filters.ambiguous),
+                static_cast<long long>(r.filters.high_cost), static_cast<long long>(r.filters.blob),
+                static_cast<long long>(r.filters.blob_regions), r.points.size());
   ctx.out << buf << "work           ";
   bool first = true;
   r.work.forEach([&](const char* key, std::int64_t v, const char*) {
@@ -250,7 +279,8 @@ std::vector<CommandSpec> stereoCommands() {
       {"stereo",
        "JPL stereo on an image pair: disparity (.pfm/.png), points (.ply), picture (.png)",
        "--left L --right R [--models-left ML --models-right MR] [--ndisp N | --range MIN MAX] "
-       "[--window W] [--levels K] [--out-disparity D.pfm|D.png] [--out-points P.ply] "
+       "[--window W] [--levels K] [--prefilter x-gradient|dog] [--max-cost C] [--out-disparity "
+       "D.pfm|D.png] [--out-points P.ply] "
        "[--out-picture V.png] [--config FILE] [--json]",
        stereoOptions, runStereo, true, true},
   };

@@ -11,7 +11,9 @@
 #include <sstream>
 
 #include "ftsim/app/cli.h"
+#include "ftsim/app/config.h"
 #include "ftsim/base/file_io.h"
+#include "ftsim/base/param_yaml.h"
 #include "ftsim/vision/camera_model_io.h"
 #include "ftsim/vision/disparity_io.h"
 #include "stereo_synth.h"
@@ -88,6 +90,78 @@ TEST_F(StereoCli, WritesTheDisparityThePictureAndASummary) {
   EXPECT_EQ(u.at<std::uint16_t>(0, 0), 0);
 }
 
+struct Score {
+  double density_pct, bad_pct;
+};
+
+/// The project's scoring (data/README.md) of a Tsukuba disparity: density =
+/// valid / known-truth pixels right of the band that cannot be fully
+/// searched; bad = more than 1 px off, among the valid.
+Score scoreTsukuba(const cv::Mat& d, int ndisp, int window) {
+  const cv::Mat truth =
+      cv::imread(kData + "middlebury/tsukuba/truedisp.row3.col3.pgm", cv::IMREAD_GRAYSCALE);
+  long known = 0, valid = 0, bad = 0;
+  for (int y = 0; y < truth.rows; ++y)
+    for (int x = ndisp - 1 + window / 2; x < truth.cols; ++x) {
+      const float t = truth.at<std::uint8_t>(y, x) / 16.0f;
+      if (t == 0) continue;
+      ++known;
+      if (std::isinf(d.at<float>(y, x))) continue;
+      ++valid;
+      bad += std::abs(d.at<float>(y, x) - t) > 1.0f;
+    }
+  return {100.0 * valid / known, 100.0 * bad / valid};
+}
+
+TEST(StereoDefaults, TheCommandDefaultsToXGradientMaxCost14AndOthersKeepTheirs) {
+  const vision::StereoParams cmd = Config{}.stereo;
+  EXPECT_EQ(cmd.prefilter, vision::Prefilter::kXGradient);
+  EXPECT_EQ(cmd.max_cost, 14);
+  // Only those two differ from the library's (the seed's) defaults.
+  vision::StereoParams seed;
+  seed.prefilter = cmd.prefilter;
+  seed.max_cost = cmd.max_cost;
+  EXPECT_EQ(dumpParams(seed), dumpParams(cmd));
+  EXPECT_EQ(vision::StereoParams{}.prefilter, vision::Prefilter::kDog);
+  EXPECT_EQ(vision::StereoParams{}.max_cost, 0);
+  // The traverse keeps its own section.
+  const vision::StereoParams trav = TraverseParams{}.stereo;
+  EXPECT_EQ(trav.prefilter, vision::Prefilter::kXGradient);
+  EXPECT_EQ(trav.max_cost, 0);
+  EXPECT_EQ(trav.window, 9);
+  EXPECT_EQ(trav.uniqueness, 15);
+  EXPECT_EQ(trav.levels, 1);
+}
+
+TEST_F(StereoCli, DefaultBeatsTheSeedsDogWhichIsOneOptionAway) {
+  const Result x = run({"--left", kLeft, "--right", kRight, "--ndisp", "16", "--out-disparity",
+                        path("x.pfm"), "--json"});
+  ASSERT_EQ(x.code, kExitOk) << x.err;
+  EXPECT_THAT(x.out, HasSubstr("\"prefilter\":\"x-gradient\",\"max_cost\":14"));
+  const Result g = run({"--left", kLeft, "--right", kRight, "--ndisp", "16", "--prefilter", "dog",
+                        "--out-disparity", path("g.pfm"), "--json"});
+  ASSERT_EQ(g.code, kExitOk) << g.err;
+  EXPECT_THAT(g.out, HasSubstr("\"prefilter\":\"dog\",\"max_cost\":0"));
+  const Score sx = scoreTsukuba(vision::decodeDisparityPfm(readFile(path("x.pfm"))), 16, 7);
+  const Score sg = scoreTsukuba(vision::decodeDisparityPfm(readFile(path("g.pfm"))), 16, 7);
+  // README: x-gradient + max-cost 14 86.5 % / 4.56 %, DoG 80.5 % / 7.02 %,
+  // StereoBM 85.8 % / 4.92 %.
+  EXPECT_GT(sx.density_pct, sg.density_pct);
+  EXPECT_LT(sx.bad_pct, sg.bad_pct);
+  EXPECT_LT(sx.bad_pct, 4.92);
+  EXPECT_GT(sx.density_pct, 85.8);
+
+  // The same as asking for it; --max-cost overrides the prefilter's.
+  const Result e = run({"--left", kLeft, "--right", kRight, "--ndisp", "16", "--prefilter",
+                        "x-gradient", "--out-disparity", path("e.pfm")});
+  ASSERT_EQ(e.code, kExitOk) << e.err;
+  EXPECT_EQ(readFile(path("e.pfm")), readFile(path("x.pfm")));
+  const Result c = run({"--left", kLeft, "--right", kRight, "--ndisp", "16", "--prefilter", "dog",
+                        "--max-cost", "20", "--json"});
+  ASSERT_EQ(c.code, kExitOk) << c.err;
+  EXPECT_THAT(c.out, HasSubstr("\"prefilter\":\"dog\",\"max_cost\":20"));
+}
+
 TEST_F(StereoCli, ModelsAndADepthRangeGivePointsAsPly) {
   // A textured ground seen by a synthetic CAHVOR pair, written as files.
   const vision::StereoModels m = vision::synth::cahvorPair();
@@ -150,6 +224,9 @@ TEST_F(StereoCli, BadInputGivesOneMessageExitTwoAndNoFile) {
       {{"--left", kLeft, "--right", kRight, "--ndisp", "16", "--range", "1", "2"}, "alternatives"},
       {{"--left", kLeft, "--right", kRight, "--models-left", kLeft}, "go together"},
       {{"--left", kLeft, "--right", kRight, "--levels", "9"}, "--levels 9"},
+      {{"--left", kLeft, "--right", kRight, "--prefilter", "sobel"}, "expected x-gradient or dog"},
+      {{"--left", kLeft, "--right", kRight, "--max-cost", "-1"}, "--max-cost -1"},
+      {{"--left", kLeft, "--right", kRight, "--max-cost", "100"}, "stereo.max-cost"},
       {{"--left", kLeft, "--right", kRight, "--out-disparity", path("d.tif")}, ".pfm or .png"},
       {{"--left", kLeft, "--right", kRight, "--out-picture", path("no/such/v.png")},
        "does not exist"},

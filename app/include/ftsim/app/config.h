@@ -52,9 +52,31 @@ struct CameraCheckParams {
   ParamCheck validate() const;
 };
 
+/// [grey levels] The max-cost measured best with the x-gradient prefilter on
+/// Tsukuba and Cones (README, stereo_vs_opencv --accuracy); the seed's DoG
+/// was measured with no cost cut (0).
+inline constexpr int kStereoXGradientMaxCost = 14;
+
+/// The defaults of `ftsim stereo` (the `stereo:` section): the setting that
+/// measured best against OpenCV StereoBM on Middlebury Tsukuba and Cones
+/// (README), the x-gradient prefilter with max-cost 14. The seed's DoG with
+/// no cost cut (vision::StereoParams' defaults) is `prefilter: dog`,
+/// `max-cost: 0` (`ftsim stereo --prefilter dog`).
+/// (constexpr: a constant default member initializer of Config.)
+constexpr vision::StereoParams stereoCommandDefaults() {
+  vision::StereoParams p;
+  p.prefilter = vision::Prefilter::kXGradient;
+  p.max_cost = kStereoXGradientMaxCost;
+  return p;
+}
+
 struct Config {
+  // Not an aggregate: GCC 12 at -O3 warns (maybe-uninitialized) on the
+  // destruction of aggregate-initialized `Config{}` temporaries.
+  Config() = default;
+
   CameraCheckParams camera_check;
-  vision::StereoParams stereo;
+  vision::StereoParams stereo = stereoCommandDefaults();
   nav::GestaltParams gestalt;
   world::WorldParams world;
   TraverseParams traverse;
@@ -64,7 +86,10 @@ struct Config {
   template <class V>
   void visit(V& v) {
     v.section("camera-check", camera_check, "camera-model self-check (ftsim camera check)");
-    v.section("stereo", stereo, "the JPL stereo pipeline (seed section 2 steps 1-7; ftsim stereo)");
+    v.section("stereo", stereo,
+              "the JPL stereo pipeline (seed section 2 steps 1-7; ftsim stereo); defaults "
+              "x-gradient + max-cost 14, which beat StereoBM on Tsukuba and Cones; the seed's "
+              "DoG is prefilter: dog, max-cost: 0");
     v.section("gestalt", gestalt, "GESTALT navigation (seed Table 1)");
     v.section("world", world, "the simulated rover: body, slip, cameras, rendering (ground truth)");
     v.section("traverse", traverse, "the closed navigation loop (ftsim traverse)");

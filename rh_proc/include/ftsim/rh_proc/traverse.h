@@ -83,7 +83,12 @@ struct TraverseParams {
       "drop range points over the rover's own footprint grown by this much; < 0 = off");
     v("max-point-range", max_point_range, "m",
       "drop range points farther than this from their stereo pair; 0 = keep all");
-    v.section("stereo", stereo, "stereo of navigation imaging");
+    v.section("stereo", stereo,
+              "stereo of navigation imaging; differs from ftsim stereo's Middlebury-tuned "
+              "default (full resolution, 7x7, max-cost 14) because the rendered 512x512 pairs "
+              "are reduced one level (seed Table 2) and searched over a depth range through "
+              "the models, and the 9x9 window with uniqueness 15 is the set-up the traverse "
+              "sweep was measured with (max-cost was tuned on Middlebury only)");
   }
   ParamCheck validate() const;
 };
