@@ -5,10 +5,13 @@
 #include <spawn.h>
 #include <spdlog/spdlog.h>
 #include <sys/stat.h>
+#include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <boost/asio.hpp>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <deque>
 #include <filesystem>
@@ -68,6 +71,47 @@ void setCloseOnExec(int fd) { ::fcntl(fd, F_SETFD, ::fcntl(fd, F_GETFD) | FD_CLO
 // Consecutive failed spawns of one slot before the pool gives the slot up.
 constexpr int kMaxConsecutiveSpawnFailures = 3;
 
+// What start() appends to the base directory for the longest slot socket
+// path it makes (up to 9999 slots).
+constexpr std::size_t kRunPathSuffix = sizeof("/ftsim-run-XXXXXX/slot-9999.sock") - 1;
+
+// Where the pool's private runtime directory goes: XDG_RUNTIME_DIR (the
+// per-user place meant for sockets) when set and usable, else TMPDIR, else
+// /tmp. Usable: an absolute path to a directory we may write in, short
+// enough that the slot sockets fit a sockaddr_un.
+std::string runtimeBase() {
+  const std::size_t max_len = sizeof(sockaddr_un{}.sun_path) - 1 - kRunPathSuffix;
+  for (const char* var : {"XDG_RUNTIME_DIR", "TMPDIR"}) {
+    const char* v = std::getenv(var);
+    if (!v || !*v) continue;
+    std::string dir(v);
+    while (dir.size() > 1 && dir.back() == '/') dir.pop_back();
+    struct stat st {};
+    if (dir.front() == '/' && dir.size() <= max_len && ::stat(dir.c_str(), &st) == 0 &&
+        S_ISDIR(st.st_mode) && ::access(dir.c_str(), W_OK | X_OK) == 0)
+      return dir;
+    spdlog::debug(
+        "{}={} is not a usable runtime directory (expected an absolute, writable "
+        "directory of at most {} characters); trying the next",
+        var, v, max_len);
+  }
+  return "/tmp";
+}
+
+// Whether a spawned worker's process is stopped (SIGSTOP, a debugger): such a
+// worker cannot answer, and, idle, has no heartbeats to miss.
+bool processStopped(pid_t pid) {
+  std::FILE* f = std::fopen(("/proc/" + std::to_string(pid) + "/stat").c_str(), "r");
+  if (!f) return false;
+  char buf[512];
+  const std::size_t n = std::fread(buf, 1, sizeof buf - 1, f);
+  std::fclose(f);
+  buf[n] = 0;
+  // "pid (comm) S ...": the state follows the last ')' (comm may hold one).
+  const char* close = std::strrchr(buf, ')');
+  return close && close[1] == ' ' && (close[2] == 'T' || close[2] == 't');
+}
+
 }  // namespace
 
 class WorkerPool::Impl {
@@ -101,9 +145,9 @@ class WorkerPool::Impl {
   }
 
   void start() {
-    char tmpl[] = "/tmp/ftsim-run-XXXXXX";
-    if (!::mkdtemp(tmpl))
-      throw std::runtime_error(std::string("cannot create runtime dir: ") + std::strerror(errno));
+    std::string tmpl = runtimeBase() + "/ftsim-run-XXXXXX";
+    if (!::mkdtemp(tmpl.data()))
+      throw std::runtime_error("cannot create runtime dir " + tmpl + ": " + std::strerror(errno));
     rundir_ = tmpl;
     ::chmod(rundir_.c_str(), 0700);
     armSigchld();
@@ -131,6 +175,7 @@ class WorkerPool::Impl {
   }
 
   std::vector<JobOutcome> run(std::vector<JobRequest> jobs) {
+    superviseIdle();
     jobs_ = std::move(jobs);
     payloads_.assign(jobs_.size(), nullptr);
     outcomes_.assign(jobs_.size(), JobOutcome{});
@@ -149,6 +194,7 @@ class WorkerPool::Impl {
     }
     while (remaining_ > 0) io_.run_one();
     running_ = false;
+    last_run_end_ = Clock::now();
     for (auto& s : slots_) s->heartbeat.cancel();
     payloads_.clear();
     return std::move(outcomes_);
@@ -219,7 +265,30 @@ class WorkerPool::Impl {
                                   : "exited with status " + std::to_string(WEXITSTATUS(st));
       if (s.state == State::kSpawning || s.state == State::kReady)
         declareLost(static_cast<int>(i), LossCause::kExited,
-                    "pid " + std::to_string(dead) + " " + how);
+                    "pid " + std::to_string(dead) + " " + how, dead);
+    }
+  }
+
+  // Between runs nothing drives the event loop, so a worker that exited,
+  // closed its connection or was stopped while idle has not been noticed.
+  // Notice it now, before any job is dispatched to it: reap exited children,
+  // handle whatever the loop has pending (EOFs, SIGCHLD), and declare stopped
+  // workers hung. The replacements spawn at once; run() dispatches to them
+  // when they say hello, so no job attempt goes to a dead worker. The
+  // stopped check reads /proc (~17 µs a worker, a sixth of an empty job's
+  // round trip), so it runs only after at least one heartbeat interval of
+  // idleness: back-to-back runs lose at most what heartbeats would catch.
+  void superviseIdle() {
+    reapChildren();
+    io_.poll();
+    if (io_.stopped()) io_.restart();  // as poll() leaves it when it runs out of work
+    if (Clock::now() - last_run_end_ < std::chrono::milliseconds(params_.heartbeat_interval_ms))
+      return;
+    for (std::size_t i = 0; i < slots_.size(); ++i) {
+      const Slot& s = *slots_[i];
+      if (s.state == State::kReady && s.pid > 0 && processStopped(s.pid))
+        declareLost(static_cast<int>(i), LossCause::kHung,
+                    "pid " + std::to_string(s.pid) + " stopped while idle");
     }
   }
 
@@ -652,6 +721,7 @@ class WorkerPool::Impl {
   bool running_ = false;
   bool stopping_ = false;  // shutting down: exits are expected, nothing respawns
   std::uint64_t next_dispatch_id_ = 0;
+  Clock::time_point last_run_end_{};  // the epoch before the first run
   int spawned_ = 0;
   std::vector<LossEvent> losses_;
 };

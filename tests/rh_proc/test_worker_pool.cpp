@@ -4,7 +4,10 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 
+#include <cstdlib>
+#include <filesystem>
 #include <thread>
 
 #include "ftsim/base/errors.h"
@@ -84,6 +87,127 @@ TEST(WorkerPool, WorkerKilledMidJobIsReplacedAndTheJobRedone) {
   EXPECT_EQ(pool.spawned(), 2);
   // The replacement keeps working.
   EXPECT_EQ(text(pool.run({echo(0, "next")})[0]), "next");
+}
+
+// Passes frames on but never reports the connection closing, so a killed
+// worker is noticed only through SIGCHLD (the exit path, not the EOF one).
+class DeafToClose : public coproc::ChannelWrapper {
+ public:
+  using ChannelWrapper::ChannelWrapper;
+  void start(FrameHandler f, CloseHandler c) override {
+    inner().start(std::move(f),
+                  [c](coproc::CloseReason r, std::optional<coproc::FrameError> fe, std::string d) {
+                    if (r == coproc::CloseReason::kFrameError) c(r, fe, std::move(d));
+                  });
+  }
+};
+
+TEST(WorkerPool, ExitedWorkersLossCarriesItsPid) {
+  WorkerPool pool(kCoproc, {"g4"}, {}, [](int, std::shared_ptr<coproc::Channel> ch) {
+    return std::shared_ptr<coproc::Channel>(std::make_shared<DeafToClose>(ch));
+  });
+  pool.start();
+  const pid_t victim = pool.pid(0);
+  auto killer = later(std::chrono::milliseconds(200), [victim] { ::kill(victim, SIGKILL); });
+  const auto out = pool.run({echo(0, "survives", 800)});
+  killer.join();
+  ASSERT_TRUE(out[0].completed);
+  ASSERT_EQ(out[0].losses.size(), 1u);
+  EXPECT_EQ(out[0].losses[0].cause, LossCause::kExited);
+  EXPECT_EQ(out[0].losses[0].pid, victim);
+  ASSERT_EQ(pool.losses().size(), 1u);
+  EXPECT_EQ(pool.losses()[0].pid, victim);
+}
+
+// Blocks until the child `pid` has exited (kill) or stopped (SIGSTOP),
+// leaving it for the pool to reap.
+void awaitChildState(pid_t pid, int which) {
+  siginfo_t info{};
+  ASSERT_EQ(::waitid(P_PID, static_cast<id_t>(pid), &info, which | WNOWAIT), 0);
+}
+
+TEST(WorkerPool, WorkerKilledWhileIdleIsReplacedBeforeTheNextRun) {
+  WorkerPool pool(kCoproc, {"g4", "g4"});
+  pool.start();
+  ASSERT_EQ(text(pool.run({echo(0, "first"), echo(1, "first")})[0]), "first");
+  const pid_t victim = pool.pid(0);
+  ::kill(victim, SIGKILL);
+  awaitChildState(victim, WEXITED);
+  const auto out = pool.run({echo(0, "second"), echo(1, "second")});
+  for (const auto& o : out) {
+    ASSERT_TRUE(o.completed);
+    EXPECT_EQ(text(o), "second");
+    EXPECT_EQ(o.attempts, 1);  // no attempt went to the dead worker
+    EXPECT_TRUE(o.losses.empty());
+  }
+  ASSERT_EQ(pool.losses().size(), 1u);
+  EXPECT_EQ(pool.losses()[0].slot, 0);
+  EXPECT_EQ(pool.losses()[0].pid, victim);
+  EXPECT_EQ(pool.losses()[0].cause, LossCause::kExited);
+  EXPECT_NE(pool.pid(0), victim);
+  EXPECT_EQ(pool.spawned(), 3);
+}
+
+TEST(WorkerPool, WorkerStoppedWhileIdleIsReplacedBeforeTheNextRun) {
+  WorkerPool pool(kCoproc, {"g4"});
+  pool.start();
+  const pid_t victim = pool.pid(0);
+  ::kill(victim, SIGSTOP);
+  awaitChildState(victim, WSTOPPED);
+  const auto out = pool.run({echo(0, "fresh")});
+  ASSERT_TRUE(out[0].completed);
+  EXPECT_EQ(text(out[0]), "fresh");
+  EXPECT_EQ(out[0].attempts, 1);
+  ASSERT_EQ(pool.losses().size(), 1u);
+  EXPECT_EQ(pool.losses()[0].pid, victim);
+  EXPECT_EQ(pool.losses()[0].cause, LossCause::kHung);
+}
+
+// The runtime directory goes under XDG_RUNTIME_DIR when usable, else TMPDIR,
+// else /tmp. Restores both variables whatever happens.
+class RuntimeDirEnv : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    for (const char* v : {"XDG_RUNTIME_DIR", "TMPDIR"})
+      if (const char* old = std::getenv(v)) saved_.emplace_back(v, old);
+    base_ = std::filesystem::temp_directory_path() / ("ftsim_rundir_" + std::to_string(::getpid()));
+    std::filesystem::create_directories(base_ / "xdg");
+    std::filesystem::create_directories(base_ / "tmp");
+  }
+  void TearDown() override {
+    ::unsetenv("XDG_RUNTIME_DIR");
+    ::unsetenv("TMPDIR");
+    for (const auto& [k, v] : saved_) ::setenv(k.c_str(), v.c_str(), 1);
+    std::filesystem::remove_all(base_);
+  }
+  static std::string parentOfRunDir() {
+    WorkerPool pool(kCoproc, {"g4"});
+    pool.start();
+    EXPECT_EQ(text(pool.run({echo(0, "here")})[0]), "here");
+    return std::filesystem::path(pool.runtimeDir()).parent_path().string();
+  }
+  std::vector<std::pair<std::string, std::string>> saved_;
+  std::filesystem::path base_;
+};
+
+TEST_F(RuntimeDirEnv, PrefersXdgRuntimeDirThenTmpdirThenTmp) {
+  const std::string xdg = (base_ / "xdg").string(), tmp = (base_ / "tmp").string();
+  ::setenv("XDG_RUNTIME_DIR", xdg.c_str(), 1);
+  ::setenv("TMPDIR", tmp.c_str(), 1);
+  EXPECT_EQ(parentOfRunDir(), xdg);
+  ::setenv("XDG_RUNTIME_DIR", (base_ / "missing").c_str(), 1);  // set but not usable
+  EXPECT_EQ(parentOfRunDir(), tmp);
+  ::unsetenv("XDG_RUNTIME_DIR");
+  EXPECT_EQ(parentOfRunDir(), tmp);
+  ::setenv("TMPDIR", "relative/dir", 1);
+  EXPECT_EQ(parentOfRunDir(), "/tmp");
+  // Too long for a socket address under it.
+  const std::string deep = tmp + "/" + std::string(100, 'd');
+  std::filesystem::create_directories(deep);
+  ::setenv("TMPDIR", deep.c_str(), 1);
+  EXPECT_EQ(parentOfRunDir(), "/tmp");
+  ::unsetenv("TMPDIR");
+  EXPECT_EQ(parentOfRunDir(), "/tmp");
 }
 
 TEST(WorkerPool, FrozenWorkerMissesHeartbeatsAndIsReplaced) {

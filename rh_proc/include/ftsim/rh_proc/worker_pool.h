@@ -1,14 +1,19 @@
 // The master's co-processor workers: real `ftsim-coproc` processes it spawns,
 // supervises and feeds with jobs.
 //
-// The pool makes a private runtime directory (mode 0700) holding the Unix
-// socket the workers connect to, spawns one worker per configured slot and
+// The pool makes a private runtime directory (mode 0700, under
+// XDG_RUNTIME_DIR when set and usable, else TMPDIR, else /tmp) holding the
+// Unix socket the workers connect to, spawns one worker per configured slot and
 // matches each hello (by pid) to its slot. While jobs run it supervises every
 // worker — EOF on its connection, the child's exit (SIGCHLD), keyed
 // heartbeats that go unanswered, a per-job deadline of expected host time ×
 // margin — and on any of these kills the worker if needed, reaps it, spawns a
 // replacement in the same slot and re-dispatches the job it held (bounded
-// attempts). Every loss is recorded as data, never thrown.
+// attempts). Between run() calls nothing watches the workers; run() first
+// reaps workers that exited, handles EOFs that arrived, and (after at least
+// a heartbeat interval of idleness) declares stopped workers hung, so a
+// worker lost while idle is replaced before any job is dispatched to it.
+// Every loss is recorded as data, never thrown.
 //
 // A slot may instead be a remote co-processor (hardware in the loop): a
 // worker already listening on TCP (`ftsim-coproc --listen tcp://HOST:PORT
