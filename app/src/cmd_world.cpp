@@ -349,7 +349,7 @@ int runDrive(const CommandContext& ctx) {
     throw UsageError("--start " + num(x, 3) + "," + num(y, 3) +
                      ": expected a point inside the yard");
   world::RoverSim sim(scene, ctx.config.world.rover, ctx.config.world.slip, x, y, yaw,
-                      w.scenario.seed, w.scenario.goalPoint());
+                      world::slipSeed(w.scenario), w.scenario.goalPoint());
   std::string csv =
       "motion,step,true_x,true_y,true_z,true_roll,true_pitch,true_yaw,odo_x,odo_y,odo_yaw\n";
   auto csvRow = [&](int m, int step, const Pose& t, const Pose& o) {

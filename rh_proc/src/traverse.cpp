@@ -107,7 +107,7 @@ struct Traverse::State {
         front(p.camera, *w.cameras.find(p.camera), w.rover),
         rover(scene, w.rover, w.slip, sc.start[0], sc.start[1], sc.startYaw(),
               // Slip noise has its own stream of the scenario seed.
-              sc.seed ^ 0x5e1f5e1f5e1f5e1fULL, sc.goalPoint()) {
+              world::slipSeed(sc), sc.goalPoint()) {
     if (!p.rear_camera.empty())
       rear.emplace(p.rear_camera, *w.cameras.find(p.rear_camera), w.rover);
   }

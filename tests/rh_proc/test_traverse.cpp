@@ -3,11 +3,19 @@
 // on an easy field, stops at the goal (or where its estimate says it is), and
 // rejects bad parameters naming the key.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <numbers>
+#include <sstream>
 
+#include "ftsim/app/cli.h"
 #include "ftsim/app/config.h"
 #include "ftsim/base/errors.h"
+#include "ftsim/base/file_io.h"
+#include "ftsim/base/param_yaml.h"
 #include "ftsim/coproc/nav_jobs.h"
 #include "ftsim/rh_proc/traverse.h"
 
@@ -110,6 +118,55 @@ TEST(Traverse, StopsAtTheGoalOrWhereItsEstimateSaysItArrived) {
   EXPECT_NEAR(r.summary.final_distance, last.distance_to_goal, 1e-12);
   EXPECT_LE(std::abs(r.summary.final_distance - r.summary.final_estimated_distance),
             last.odometry_error + 1e-9);
+}
+
+// `ftsim world drive` with the commands a traverse drove, on its scenario,
+// puts the rover where the traverse did: both draw slip from
+// world::slipSeed.
+TEST(Traverse, WorldDriveOfItsCommandsSlipsTheSameWay) {
+  const world::ScenarioParams s = easyScenario(3);
+  const TraverseRun r = traverse(s, 4);
+  ASSERT_EQ(r.records.size(), 4u);
+  std::string motions;
+  for (const CycleRecord& rec : r.records) {
+    char line[128];
+    if (rec.command.kind == nav::ArcKind::kPointTurn)
+      std::snprintf(line, sizeof line, "turn %.17g\n", rec.command.turn / (std::numbers::pi / 180));
+    else
+      std::snprintf(line, sizeof line, "arc %.17g %.17g\n", rec.command.curvature,
+                    rec.command.length);
+    motions += line;
+  }
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("ftsim_slip_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  writeFileAtomically((dir / "scenario.yaml").string(), dumpParams(s));
+  writeFileAtomically((dir / "motions.txt").string(), motions);
+  std::ostringstream out, err;
+  const int code = runCli({"world", "drive", "--scenario", (dir / "scenario.yaml").string(),
+                           "--motions", (dir / "motions.txt").string(), "--json"},
+                          out, err);
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(code, 0) << err.str();
+  std::istringstream lines(out.str());
+  auto field = [](const std::string& l, const std::string& key) {
+    const std::size_t at = l.find("\"" + key + "\":");
+    EXPECT_NE(at, std::string::npos) << key << " in " << l;
+    return std::stod(l.substr(at + key.size() + 3));
+  };
+  std::string l;
+  double slip_total = 0;
+  for (const CycleRecord& rec : r.records) {
+    ASSERT_TRUE(std::getline(lines, l));
+    SCOPED_TRACE(l);
+    EXPECT_NEAR(field(l, "true_x"), rec.true_after.x, 1e-9);
+    EXPECT_NEAR(field(l, "true_y"), rec.true_after.y, 1e-9);
+    EXPECT_NEAR(field(l, "true_yaw_deg") * std::numbers::pi / 180, rec.true_after.yaw, 1e-9);
+    EXPECT_NEAR(field(l, "odo_x"), rec.estimate_after.x, 1e-9);
+    EXPECT_NEAR(field(l, "odo_y"), rec.estimate_after.y, 1e-9);
+    slip_total += std::abs(field(l, "slip"));
+  }
+  EXPECT_GT(slip_total, 0);  // there was slip to agree on
 }
 
 TEST(Traverse, BadParametersAreRejectedNamingTheKey) {

@@ -48,4 +48,10 @@ Scene makeScene(const ScenarioParams& s) {
   return Scene::generate(yardFor(s), s.seed, keepOutsFor(s));
 }
 
+std::uint64_t slipSeed(const ScenarioParams& s) {
+  // A fixed pattern: for the same scenario seed the slip engine starts from
+  // another seed than the terrain and rock engines.
+  return s.seed ^ 0x5e1f5e1f5e1f5e1fULL;
+}
+
 }  // namespace ftsim::world

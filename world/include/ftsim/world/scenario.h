@@ -64,5 +64,10 @@ YardParams yardFor(const ScenarioParams& s);
 std::vector<KeepOut> keepOutsFor(const ScenarioParams& s);
 /// Generates the scenario's scene.
 Scene makeScene(const ScenarioParams& s);
+/// The seed of the scenario's slip noise (RoverSim): its own stream of the
+/// scenario seed, so slip is not correlated with the terrain and rocks drawn
+/// from the seed itself. Every driver of a scenario's rover (the traverse,
+/// `ftsim world drive`) uses this, so the same commands slip the same way.
+std::uint64_t slipSeed(const ScenarioParams& s);
 
 }  // namespace ftsim::world
