@@ -3,8 +3,8 @@
 
 Left: modelled compute time per navigation cycle for each architecture,
 split into co-processor/master compute and redundancy overhead (transfers,
-dispatch, digests, votes), with the speed-up over master-only RAD750 at
-133 MHz. Right: metres per hour once image acquisition and driving are
+dispatch, digests, votes), with the speed-up over the baseline architecture
+named in the CSV's `baseline` column (throughput.baseline). Right: metres per hour once image acquisition and driving are
 included. Every number comes from the CSV; nothing is computed here but
 the layout.
 
@@ -31,7 +31,8 @@ def main(argv):
     names = [r["architecture"] for r in rows][::-1]
     compute = [float(r["compute_only_s"]) for r in rows][::-1]
     overhead = [float(r["overhead_s"]) for r in rows][::-1]
-    speedup = [float(r["speedup_vs_rad750"]) for r in rows][::-1]
+    speedup = [float(r["speedup_vs_baseline"]) for r in rows][::-1]
+    baseline = rows[0]["baseline"]
     mph = [float(r["metres_per_hour"]) for r in rows][::-1]
     rad_hard = [r["master_only"] == "true" for r in rows][::-1]
 
@@ -50,7 +51,7 @@ def main(argv):
     for i, (c, o, s) in enumerate(zip(compute, overhead, speedup)):
         ax1.text((c + o) * 1.08, i, f"{s:.1f}x", va="center", fontsize=9)
     ax1.legend(loc="lower right", fontsize=8)
-    ax1.set_title("Compute per cycle; speed-up vs master-only RAD750 133 MHz", fontsize=10)
+    ax1.set_title(f"Compute per cycle; speed-up vs {baseline}", fontsize=10)
 
     ax2.barh(y, mph, color=colors)
     ax2.set_yticks(list(y))

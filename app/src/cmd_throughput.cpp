@@ -36,24 +36,28 @@ std::string joined(const std::vector<std::string>& v, const char* sep) {
 
 std::string policyName(Policy p) { return std::string(enumNames(p)[static_cast<int>(p)].name); }
 
-std::string csv(const std::vector<ArchitectureResult>& rs) {
+// Speed-ups and arc matches are against the configured baseline
+// architecture (ThroughputParams::baseline), named in the `baseline` column.
+std::string csv(const std::vector<ArchitectureResult>& rs, const std::string& baseline) {
   std::string s =
       "architecture,policy,master,coprocessors,bus,cycles,compute_s,compute_only_s,overhead_s,"
       "stereo_s,gestalt_s,"
-      "acquisition_s,drive_s,cycle_s,cycles_per_hour,metres,metres_per_hour,speedup_vs_rad750,"
-      "cycle_speedup_vs_rad750,master_only,arcs_match_master_only";
+      "acquisition_s,drive_s,cycle_s,cycles_per_hour,metres,metres_per_hour,baseline,"
+      "speedup_vs_baseline,cycle_speedup_vs_baseline,master_only,arcs_match_baseline";
   for (int d = 0; d < kDecisionCount; ++d)
     s += ",decisions_" + std::string(toString(static_cast<Decision>(d)));
   s += ",worker_losses,workers_spawned,host_s\n";
   for (const auto& r : rs) {
-    s += fmt(
-        "%s,%s,%s,%s,%s,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%s,%s",
-        r.arch.name.c_str(), policyName(r.arch.policy).c_str(), r.arch.master.c_str(),
-        joined(r.arch.coprocessors, "+").c_str(),
-        r.arch.policy == Policy::kMasterOnly ? "" : r.arch.bus.c_str(), r.cycles, r.compute_s,
-        r.compute_only_s, r.overhead_s, r.stereo_s, r.gestalt_s, r.acquisition_s, r.drive_s,
-        r.cycle_s, r.cycles_per_hour, r.metres, r.metres_per_hour, r.speedup, r.cycle_speedup,
-        r.arch.policy == Policy::kMasterOnly ? "true" : "false", r.arcs_match ? "true" : "false");
+    s +=
+        fmt("%s,%s,%s,%s,%s,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%s,%.9g,%.9g,"
+            "%s,%s",
+            r.arch.name.c_str(), policyName(r.arch.policy).c_str(), r.arch.master.c_str(),
+            joined(r.arch.coprocessors, "+").c_str(),
+            r.arch.policy == Policy::kMasterOnly ? "" : r.arch.bus.c_str(), r.cycles, r.compute_s,
+            r.compute_only_s, r.overhead_s, r.stereo_s, r.gestalt_s, r.acquisition_s, r.drive_s,
+            r.cycle_s, r.cycles_per_hour, r.metres, r.metres_per_hour, baseline.c_str(), r.speedup,
+            r.cycle_speedup, r.arch.policy == Policy::kMasterOnly ? "true" : "false",
+            r.arcs_match ? "true" : "false");
     for (int d = 0; d < kDecisionCount; ++d) s += "," + std::to_string(r.decisions.n[d]);
     s += fmt(",%d,%d,%.3f\n", r.worker_losses, r.workers_spawned, r.host_s);
   }
@@ -73,7 +77,7 @@ std::string table(const std::vector<ArchitectureResult>& rs, bool markdown) {
   if (markdown) {
     s += "| architecture | policy | compute s/cycle | of which overhead s | cycle s | cycles/h | "
          "m/h | speed-up "
-         "(compute) | speed-up (cycle) | arcs = master-only "
+         "(compute) | speed-up (cycle) | arcs = baseline "
          "|\n|---|---|---|---|---|---|---|---|---|---|\n";
   } else {
     s +=
@@ -95,16 +99,24 @@ std::string table(const std::vector<ArchitectureResult>& rs, bool markdown) {
   return s;
 }
 
-std::string claimLine(const std::vector<ArchitectureResult>& rs) {
+// The seed's claim is against all software on the rad-hard processor; the
+// number is against whatever baseline is configured, so the line names it.
+std::string claimLine(const std::vector<ArchitectureResult>& rs, const std::string& baseline) {
   const ArchitectureResult* t = find(rs, Policy::kDmrTemporal, "g4-7400-500");
   if (!t) return "";
+  std::string base = baseline;
+  for (const auto& r : rs)
+    if (r.arch.name == baseline)
+      base += r.arch.policy == Policy::kMasterOnly
+                  ? " (master-only on " + r.arch.master + ")"
+                  : " (" + policyName(r.arch.policy) + " on " + joined(r.arch.coprocessors, "+") +
+                        ", master " + r.arch.master + ")";
   return fmt(
       "Seed §6 claim — running everything twice on a commercial G4 and voting on the rad-hard "
       "processor is ~4x faster "
-      "than all software on the rad-hard processor: the model gives %.2fx (dmr-temporal-g4 vs "
-      "master-only RAD750 "
-      "133 MHz, compute time per nav cycle).\n",
-      t->speedup);
+      "than all software on the rad-hard processor: the model gives %.2fx (%s vs the baseline "
+      "%s, compute time per nav cycle).\n",
+      t->speedup, t->arch.name.c_str(), base.c_str());
 }
 
 std::string markdown(const std::vector<ArchitectureResult>& rs, const ThroughputParams& p) {
@@ -119,7 +131,7 @@ std::string markdown(const std::vector<ArchitectureResult>& rs, const Throughput
           "driving %.1f s per step (seed Table 2).\n\n",
           p.scenario.c_str(), p.cycles, p.baseline.c_str(), p.acquisition_s, p.drive_s);
   s += table(rs, true);
-  s += "\n" + claimLine(rs);
+  s += "\n" + claimLine(rs, p.baseline);
   s += "\nCompute includes dispatch, transfers over the bus, digests (XXH3-128 on the master) and "
        "votes; "
        "\"overhead\" is what those add on top of the replicas' own compute. Rover and grid "
@@ -173,7 +185,7 @@ int runThroughputCommand(const CommandContext& ctx) {
   const auto results = runThroughput(p, ctx.config.world, ctx.config.gestalt, ctx.config.traverse,
                                      ctx.config.supervision);
   const std::string csv_path = out_dir + "/throughput.csv", png_path = out_dir + "/throughput.png";
-  writeFileAtomically(csv_path, csv(results));
+  writeFileAtomically(csv_path, csv(results, p.baseline));
   writeFileAtomically(out_dir + "/throughput.md", markdown(results, p));
   const std::string figure_error = drawFigure(csv_path, png_path);
   if (ctx.json) {
@@ -189,19 +201,20 @@ int runThroughputCommand(const CommandContext& ctx) {
                      .add("cycle_s", r.cycle_s)
                      .add("cycles_per_hour", r.cycles_per_hour)
                      .add("metres_per_hour", r.metres_per_hour)
-                     .add("speedup_vs_rad750", r.speedup)
-                     .add("cycle_speedup_vs_rad750", r.cycle_speedup)
-                     .add("arcs_match_master_only", r.arcs_match)
+                     .add("baseline", p.baseline)
+                     .add("speedup_vs_baseline", r.speedup)
+                     .add("cycle_speedup_vs_baseline", r.cycle_speedup)
+                     .add("arcs_match_baseline", r.arcs_match)
               << "\n";
   } else {
-    ctx.out << table(results, false) << "\n" << claimLine(results);
+    ctx.out << table(results, false) << "\n" << claimLine(results, p.baseline);
     ctx.out << "wrote " << csv_path << ", " << out_dir << "/throughput.md"
             << (figure_error.empty() ? ", " + png_path : "") << "\n";
   }
   int code = kExitOk;
   for (const auto& r : results)
     if (!r.arcs_match) {
-      spdlog::error("{} accepted different arcs from master-only: {}", r.arch.name,
+      spdlog::error("{} accepted different arcs from the baseline {}: {}", r.arch.name, p.baseline,
                     r.first_difference);
       code = kExitFailure;
     }
@@ -217,7 +230,8 @@ int runThroughputCommand(const CommandContext& ctx) {
 std::vector<CommandSpec> throughputCommands() {
   return {
       {"throughput",
-       "one traverse under each architecture: modelled time per nav cycle, m/h, speed-up vs RAD750",
+       "one traverse under each architecture: modelled time per nav cycle, m/h, speed-up vs the "
+       "baseline architecture (throughput.baseline)",
        "[--config configs/throughput.yaml] [--out-dir DIR] [--json]",
        [](po::options_description& d) {
          d.add_options()(

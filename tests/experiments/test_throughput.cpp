@@ -8,7 +8,9 @@
 
 #include <cmath>
 #include <filesystem>
+#include <sstream>
 
+#include "ftsim/app/cli.h"
 #include "ftsim/app/config.h"
 #include "ftsim/base/file_io.h"
 #include "ftsim/base/param_yaml.h"
@@ -254,6 +256,50 @@ TEST(Throughput, WorkerPlacementIsValidated) {
     EXPECT_NE(std::string(e.what()).find("dmr-spatial-2xg4.token-file"), std::string::npos)
         << e.what();
   }
+}
+
+// The report names the configured baseline instead of a fixed part: the CSV
+// has a `baseline` column and `speedup_vs_baseline`, and the claim line says
+// what the G4 DMR was measured against.
+TEST(Throughput, TheReportNamesTheConfiguredBaseline) {
+  const std::string dir = ::testing::TempDir() + "/ftsim_baseline_" + std::to_string(::getpid());
+  std::filesystem::create_directories(dir);
+  writeFileAtomically(dir + "/t.yaml",
+                      "throughput:\n"
+                      "  cycles: 1\n"
+                      "  baseline: master-only-rad750-200\n"
+                      "  architectures:\n"
+                      "    - {name: master-only-rad750-200, policy: master-only, master: "
+                      "rad750-200}\n"
+                      "    - {name: dmr-temporal-g4, policy: dmr-temporal, master: rad750-133, "
+                      "coprocessors: [g4-7400-500]}\n");
+  std::ostringstream out, err;
+  const int code =
+      runCli({"throughput", "--config", dir + "/t.yaml", "--out-dir", dir + "/out"}, out, err);
+  EXPECT_EQ(code, 0) << err.str();
+  EXPECT_NE(out.str().find("(dmr-temporal-g4 vs the baseline master-only-rad750-200 "
+                           "(master-only on rad750-200), compute time per nav cycle)"),
+            std::string::npos)
+      << out.str();
+  EXPECT_EQ(out.str().find("RAD750 133"), std::string::npos) << out.str();
+  const std::string csv = readFile(dir + "/out/throughput.csv");
+  const std::string header = csv.substr(0, csv.find('\n'));
+  EXPECT_NE(header.find(",baseline,speedup_vs_baseline,cycle_speedup_vs_baseline,"),
+            std::string::npos)
+      << header;
+  EXPECT_NE(header.find(",arcs_match_baseline"), std::string::npos) << header;
+  EXPECT_EQ(header.find("rad750"), std::string::npos) << header;
+  // Every row names the baseline; the baseline's own speed-up is 1.
+  EXPECT_NE(csv.find("\nmaster-only-rad750-200,"), std::string::npos);
+  std::size_t rows = 0;
+  for (std::size_t at = csv.find(",master-only-rad750-200,"); at != std::string::npos;
+       at = csv.find(",master-only-rad750-200,", at + 1))
+    ++rows;
+  EXPECT_EQ(rows, 2u) << csv;
+  EXPECT_NE(csv.find(",master-only-rad750-200,1,1,true,true,"), std::string::npos) << csv;
+  const std::string md = readFile(dir + "/out/throughput.md");
+  EXPECT_NE(md.find("arcs = baseline"), std::string::npos);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
