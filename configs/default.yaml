@@ -167,3 +167,7 @@ world:                    # the simulated rover (ground truth; GESTALT's rover m
       yaw-deg: 0
       tilt-deg: 45
       baseline: 0.10
+tolerance:                # tolerant agreement of replicas (architectures with tolerant: true)
+  points-eps: 0.01        # [m] range points agree within this
+  map-rel-eps: 0.0001     # map moment sums agree within this relative error
+  max-bad-fraction: 0.01  # fraction of elements allowed beyond epsilon

@@ -4,7 +4,9 @@
 #include <filesystem>
 #include <fstream>
 #include <span>
+#include <sstream>
 
+#include "ftsim/app/cli.h"
 #include "ftsim/app/config.h"
 #include "ftsim/base/errors.h"
 #include "ftsim/base/param_yaml.h"
@@ -200,6 +202,28 @@ TEST_F(ConfigFiles, BadConfigsAreRejectedNamingFileKeyValueAndExpectation) {
   const std::string empty_model = write("camera-check:\n  model: ''\n");
   EXPECT_THAT(error(empty_model), HasSubstr("camera-check.model"));
   EXPECT_THAT(error(std::string("/nonexistent/ftsim.yaml")), HasSubstr("/nonexistent/ftsim.yaml"));
+}
+
+// The redundancy layer's tolerant comparison is configurable like every
+// other module: loaded, validated naming the key, shown by `config show`.
+TEST_F(ConfigFiles, ToleranceSectionIsLoadedValidatedAndShown) {
+  const Config d;
+  EXPECT_EQ(d.tolerance.points_eps_m, ToleranceParams{}.points_eps_m);
+  const Config c = loadConfig(write("tolerance:\n  points-eps: 0.02\n  max-bad-fraction: 0.1\n"));
+  EXPECT_EQ(c.tolerance.points_eps_m, 0.02);
+  EXPECT_EQ(c.tolerance.max_bad_fraction, 0.1);
+  EXPECT_EQ(c.tolerance.map_rel_eps, ToleranceParams{}.map_rel_eps);
+  const std::string shown = dumpConfig(d);
+  EXPECT_THAT(shown, AllOf(HasSubstr("tolerance:"), HasSubstr("points-eps:"),
+                           HasSubstr("map-rel-eps:"), HasSubstr("max-bad-fraction:")));
+  const std::string bad = write("tolerance:\n  max-bad-fraction: 2\n");
+  EXPECT_THAT(error(bad),
+              AllOf(HasSubstr(bad + ":2"), HasSubstr("tolerance.max-bad-fraction = '2'")));
+  EXPECT_THAT(error(std::nullopt, {"tolerance.points-eps=0"}),
+              HasSubstr("tolerance.points-eps = '0'"));
+  std::ostringstream out, err;
+  ASSERT_EQ(runCli({"config", "show"}, out, err), 0) << err.str();
+  EXPECT_THAT(out.str(), HasSubstr("tolerance:"));
 }
 
 TEST_F(ConfigFiles, BadOverridesNameTheOverride) {

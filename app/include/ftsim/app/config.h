@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "ftsim/base/params.h"
+#include "ftsim/coproc/job_kinds.h"
 #include "ftsim/experiments/throughput.h"
 #include "ftsim/nav/gestalt_params.h"
 #include "ftsim/rh_proc/traverse.h"
@@ -81,6 +82,8 @@ struct Config {
   world::WorldParams world;
   TraverseParams traverse;
   SupervisionParams supervision;
+  /// Tolerant comparison of replicas (redundancy `tolerant: true`).
+  ToleranceParams tolerance;
   ThroughputParams throughput;
 
   template <class V>
@@ -94,6 +97,10 @@ struct Config {
     v.section("world", world, "the simulated rover: body, slip, cameras, rendering (ground truth)");
     v.section("traverse", traverse, "the closed navigation loop (ftsim traverse)");
     v.section("supervision", supervision, "how the master supervises its co-processor workers");
+    v.section("tolerance", tolerance,
+              "tolerant agreement of replicas on heterogeneous co-processors (architectures with "
+              "tolerant: true): the GESTALT chosen arc and command and the point pixels exactly, "
+              "range points and map moments within these epsilons");
     v.section("throughput", throughput, "throughput vs redundancy (ftsim throughput)");
   }
   /// The first violated constraint, with its full key path.
