@@ -70,19 +70,26 @@ TEST(WorkerPool, RemovesItsRuntimeDirectory) {
   EXPECT_NE(::stat(dir.c_str(), &st), 0);
 }
 
-TEST(WorkerPool, WorkerKilledMidJobIsReplacedAndTheJobRedone) {
-  WorkerPool pool(kCoproc, {"g4"});
+// Starts `pool` (one slot) and runs an 800 ms job during which slot 0's
+// worker is killed; returns the outcome and the killed worker's pid.
+std::pair<JobOutcome, pid_t> runKillingTheWorker(WorkerPool& pool) {
   pool.start();
   const pid_t victim = pool.pid(0);
   auto killer = later(std::chrono::milliseconds(200), [victim] { ::kill(victim, SIGKILL); });
-  const auto out = pool.run({echo(0, "survives", 800)});
+  auto out = pool.run({echo(0, "survives", 800)});
   killer.join();
-  ASSERT_TRUE(out[0].completed);
-  EXPECT_EQ(text(out[0]), "survives");
-  EXPECT_EQ(out[0].attempts, 2);
-  ASSERT_EQ(out[0].losses.size(), 1u);
-  EXPECT_TRUE(out[0].losses[0].cause == LossCause::kExited ||
-              out[0].losses[0].cause == LossCause::kEof);
+  return {std::move(out.at(0)), victim};
+}
+
+TEST(WorkerPool, WorkerKilledMidJobIsReplacedAndTheJobRedone) {
+  WorkerPool pool(kCoproc, {"g4"});
+  const auto [out, victim] = runKillingTheWorker(pool);
+  ASSERT_TRUE(out.completed);
+  EXPECT_EQ(text(out), "survives");
+  EXPECT_EQ(out.attempts, 2);
+  ASSERT_EQ(out.losses.size(), 1u);
+  EXPECT_TRUE(out.losses[0].cause == LossCause::kExited || out.losses[0].cause == LossCause::kEof);
+  EXPECT_EQ(out.losses[0].pid, victim);
   EXPECT_NE(pool.pid(0), victim);
   EXPECT_EQ(pool.spawned(), 2);
   // The replacement keeps working.
@@ -106,15 +113,11 @@ TEST(WorkerPool, ExitedWorkersLossCarriesItsPid) {
   WorkerPool pool(kCoproc, {"g4"}, {}, [](int, std::shared_ptr<coproc::Channel> ch) {
     return std::shared_ptr<coproc::Channel>(std::make_shared<DeafToClose>(ch));
   });
-  pool.start();
-  const pid_t victim = pool.pid(0);
-  auto killer = later(std::chrono::milliseconds(200), [victim] { ::kill(victim, SIGKILL); });
-  const auto out = pool.run({echo(0, "survives", 800)});
-  killer.join();
-  ASSERT_TRUE(out[0].completed);
-  ASSERT_EQ(out[0].losses.size(), 1u);
-  EXPECT_EQ(out[0].losses[0].cause, LossCause::kExited);
-  EXPECT_EQ(out[0].losses[0].pid, victim);
+  const auto [out, victim] = runKillingTheWorker(pool);
+  ASSERT_TRUE(out.completed);
+  ASSERT_EQ(out.losses.size(), 1u);
+  EXPECT_EQ(out.losses[0].cause, LossCause::kExited);
+  EXPECT_EQ(out.losses[0].pid, victim);
   ASSERT_EQ(pool.losses().size(), 1u);
   EXPECT_EQ(pool.losses()[0].pid, victim);
 }
