@@ -8,5 +8,5 @@ ftsim_library(rh_proc
     src/mission.cpp
     src/master_state.cpp
     src/traverse.cpp
-  PUBLIC_DEPS ftsim::base ftsim::timing ftsim::vision ftsim::world ftsim::nav ftsim::coproc ftsim::voter
+  PUBLIC_DEPS ftsim::base ftsim::timing ftsim::vision ftsim::nav ftsim::coproc ftsim::voter
   PRIVATE_DEPS spdlog::spdlog)

@@ -14,8 +14,7 @@ SimulatedRover::SimulatedRover(const world::ScenarioParams& scenario,
       renderer_(scene_, world.rover, world.render, scenario.sun),
       rover_(scene_, world.rover, world.slip, scenario.start[0], scenario.start[1],
              scenario.startYaw(),
-             // Slip noise has its own stream of the scenario seed.
-             scenario.seed ^ 0x5e1f5e1f5e1f5e1fULL, scenario.goalPoint()) {}
+             world::slipSeed(scenario), scenario.goalPoint()) {}
 
 const world::StereoRig& SimulatedRover::rig(const std::string& camera) {
   auto it = rigs_.find(camera);

@@ -194,7 +194,8 @@ MissionModels missionModels(const ArchitectureParams& a,
 std::vector<CycleRecord> runArchitecture(
     const ArchitectureParams& a, const ThroughputParams& params, const world::WorldParams& world,
     const nav::GestaltParams& gestalt, const TraverseParams& traverse,
-    const SupervisionParams& supervision, ArchitectureResult* result) {
+    const SupervisionParams& supervision, ArchitectureResult* result,
+    const coproc::ToleranceParams& tolerance) {
   const world::ScenarioParams scenario = loadParams<world::ScenarioParams>(params.scenario);
   const auto& processors = processorsIn(params.processors_dir);
   const BusParams bus = loadBus(params.buses_dir, a.bus);
@@ -226,7 +227,7 @@ std::vector<CycleRecord> runArchitecture(
       if (a.workers[i] != "local") pool.setRemote(static_cast<int>(i), a.workers[i], token);
     pool.start();
     PoolRunner runner(pool, a.master);
-    PolicyComputer computer(a.redundancy(), runner, params.tolerance);
+    PolicyComputer computer(a.redundancy(), runner, tolerance);
     drive(computer);
     if (result) {
       result->worker_losses = static_cast<int>(pool.losses().size());
@@ -240,7 +241,8 @@ std::vector<ArchitectureResult> runThroughput(const ThroughputParams& params,
                                               const world::WorldParams& world,
                                               const nav::GestaltParams& gestalt,
                                               const TraverseParams& traverse,
-                                              const SupervisionParams& supervision) {
+                                              const SupervisionParams& supervision,
+                                              const coproc::ToleranceParams& tolerance) {
   loadParams<world::ScenarioParams>(params.scenario);
   const auto& processors = processorsIn(params.processors_dir);
   // Check every name (and read every token) before running anything.
@@ -263,7 +265,7 @@ std::vector<ArchitectureResult> runThroughput(const ThroughputParams& params,
     r.arch = a;
     const auto t0 = std::chrono::steady_clock::now();
     const std::vector<CycleRecord> records =
-        runArchitecture(a, params, world, gestalt, traverse, supervision, &r);
+        runArchitecture(a, params, world, gestalt, traverse, supervision, &r, tolerance);
     r.host_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     for (const auto& rec : records)
       for (const auto& j : rec.jobs) r.decisions += j.decision.counts;

@@ -91,7 +91,6 @@ struct ThroughputParams {
   double acquisition_s = 8.974;
   double drive_s = 15.0;  ///< [s] per step. Seed Table 2: "Done driving commanded arc" 15 s
   MasterCostParams master_costs;
-  coproc::ToleranceParams tolerance;  ///< for architectures with tolerant: true
   std::vector<ArchitectureParams> architectures = defaultArchitectures();
 
   template <class V>
@@ -106,7 +105,6 @@ struct ThroughputParams {
       "image acquisition per stereo pair (seed Table 2); >= 0");
     v("drive-s", drive_s, "s", "driving one step (seed Table 2); >= 0");
     v.section("master-costs", master_costs, "the master's own work per job and its watchdog");
-    v.section("tolerance", tolerance, "tolerant comparison of replicas (tolerant architectures)");
     v("architectures", architectures, "", "computer architectures to compare");
   }
   ParamCheck validate() const;
@@ -155,7 +153,8 @@ MissionModels missionModels(const ArchitectureParams& a,
 std::vector<CycleRecord> runArchitecture(
     const ArchitectureParams& a, const ThroughputParams& params, const world::WorldParams& world,
     const nav::GestaltParams& gestalt, const TraverseParams& traverse,
-    const SupervisionParams& supervision, ArchitectureResult* result = nullptr);
+    const SupervisionParams& supervision, ArchitectureResult* result = nullptr,
+    const coproc::ToleranceParams& tolerance = {});
 
 /// Every record field a host could change removed: the records as text, one
 /// line per cycle and job (mission times, decisions, digests, poses). Equal
@@ -168,6 +167,7 @@ std::vector<ArchitectureResult> runThroughput(const ThroughputParams& params,
                                               const world::WorldParams& world,
                                               const nav::GestaltParams& gestalt,
                                               const TraverseParams& traverse,
-                                              const SupervisionParams& supervision);
+                                              const SupervisionParams& supervision,
+                                              const coproc::ToleranceParams& tolerance = {});
 
 }  // namespace ftsim::experiments
