@@ -1,7 +1,9 @@
 // `ftsim calibrate --table3`: fit the table processors' costs to the seed's
 // Tables 2–3 and show paper vs model.
 #include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <optional>
 #include <sstream>
 
 #include "ftsim/app/cli.h"
@@ -58,23 +60,163 @@ std::string processorFile(const TableProcessor& p, const FittedProcessor& f) {
   return o.str();
 }
 
+// The grids a processor's fit saw: the tables' grids it was timed at, less
+// the held-out one.
+std::vector<int> fitGrids(const std::string& processor, std::optional<int> held_out) {
+  std::vector<int> grids;
+  for (const int g : kTableGrids)
+    if (g != held_out && std::any_of(paperTimes().begin(), paperTimes().end(), [&](const auto& t) {
+          return t.processor == processor && t.grid_cm == g && t.seconds;
+        }))
+      grids.push_back(g);
+  return grids;
+}
+
+// One paper-vs-model line; the keys say whether the model was fitted to
+// that time ("comparison") or predicted without it ("held-out").
+JsonLine rowJson(const CalibrationRow& r, bool held_out) {
+  JsonLine j;
+  j.add("record", held_out ? "held-out" : "comparison")
+      .add("processor", r.processor)
+      .add(held_out ? "held_out_grid_cm" : "grid_cm", r.grid_cm)
+      .add("stage", r.stage)
+      .add("paper_s", r.paper_s)
+      .add(held_out ? "predicted_s" : "model_s", r.model_s)
+      .add("err_pct", r.err_pct);
+  return j;
+}
+
+void printRows(std::ostream& out, const std::vector<CalibrationRow>& rows, const char* grid_head,
+               const char* model_head) {
+  char buf[256];
+  std::string last;
+  for (const auto& r : rows) {
+    if (r.processor != last) {
+      std::snprintf(buf, sizeof buf, "\n%s\n  %-9s stage             paper [s]  %11s    error\n",
+                    r.processor.c_str(), grid_head, model_head);
+      out << buf;
+      last = r.processor;
+    }
+    // A stage the paper did not time (0 s) has no relative error.
+    if (std::isfinite(r.err_pct))
+      std::snprintf(buf, sizeof buf, "  %2d cm     %-16s %10.4g  %11.4g  %+7.1f %%\n", r.grid_cm,
+                    r.stage.c_str(), r.paper_s, r.model_s, r.err_pct);
+    else
+      std::snprintf(buf, sizeof buf, "  %2d cm     %-16s %10.4g  %11.4g  (untimed)\n", r.grid_cm,
+                    r.stage.c_str(), r.paper_s, r.model_s);
+    out << buf;
+  }
+}
+
+// Leave-one-grid-out: per processor, paper vs predicted at each held-out
+// grid, the free parameters against the data points of every fit, and the
+// fit and held-out errors side by side.
+void printCrossValidation(const CommandContext& ctx, const std::vector<FittedProcessor>& fits,
+                          const std::vector<CalibrationRow>& fit_rows,
+                          const std::vector<CrossValidationFold>& folds) {
+  std::vector<CalibrationRow> held_out;
+  for (const auto& f : fits)
+    for (const auto& fold : folds)
+      for (const auto& r : fold.predicted)
+        if (r.processor == f.name) held_out.push_back(r);
+  if (ctx.json) {
+    for (const auto& r : held_out) ctx.out << rowJson(r, true) << "\n";
+  } else {
+    ctx.out << "Leave-one-grid-out cross-validation: each grid size is predicted by a fit to\n"
+               "the other two, which never sees its paper times.\n";
+    printRows(ctx.out, held_out, "held out", "predicted [s]");
+  }
+  auto parameters = [&](const FittedProcessor& f, std::optional<int> held) {
+    if (ctx.json) {
+      ctx.out << JsonLine()
+                     .add("record", "parameters")
+                     .add("processor", f.name)
+                     .add("held_out_grid_cm", held ? static_cast<double>(*held) : std::nan(""))
+                     .add("fit_grids_cm", fitGrids(f.name, held))
+                     .add("free_parameters", f.free_parameters)
+                     .add("data_points", f.data_points)
+              << "\n";
+    } else {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%d / %d", f.free_parameters, f.data_points);
+      char cell[32];
+      std::snprintf(cell, sizeof cell, "%13s", buf);
+      ctx.out << cell;
+    }
+  };
+  if (!ctx.json)
+    ctx.out << "\nfree parameters / paper times fitted\n"
+               "  processor           all grids  without 50  without 20  without 10 cm\n";
+  for (std::size_t p = 0; p < fits.size(); ++p) {
+    if (!ctx.json) {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "  %-16s", fits[p].name.c_str());
+      ctx.out << buf;
+    }
+    parameters(fits[p], std::nullopt);
+    for (const auto& fold : folds) parameters(fold.fits[p], fold.held_out_grid_cm);
+    if (!ctx.json) ctx.out << "\n";
+  }
+  if (!ctx.json)
+    ctx.out << "\nlargest |error|: totals, and stages of at least "
+            << static_cast<int>(100 * kMajorStageShare) << " % of their grid's total\n"
+            << "  processor         fit: total  stage                        "
+               "held out: total  stage\n";
+  auto describe = [](const ErrorSummary& e, bool has_total) {
+    char buf[128];
+    char total[16] = "      -";
+    if (has_total) std::snprintf(total, sizeof total, "%5.1f %%", e.max_total_pct);
+    std::snprintf(buf, sizeof buf, "%s  %5.1f %% %s", total, e.max_stage_pct,
+                  ("(" + e.worst_stage + " " + std::to_string(e.worst_grid_cm) + " cm)").c_str());
+    return std::string(buf);
+  };
+  for (const auto& f : fits) {
+    const ErrorSummary a = summarizeErrors(fit_rows, f.name), b = summarizeErrors(held_out, f.name);
+    const bool validated = std::any_of(held_out.begin(), held_out.end(),
+                                       [&](const auto& r) { return r.processor == f.name; });
+    const bool has_total = paperTotal(f.name, kTableGrids[0]).has_value();
+    if (ctx.json) {
+      JsonLine j;
+      j.add("record", "error-summary")
+          .add("processor", f.name)
+          .add("fit_max_total_err_pct", has_total ? a.max_total_pct : std::nan(""))
+          .add("fit_max_stage_err_pct", a.max_stage_pct)
+          .add("fit_worst_stage", a.worst_stage)
+          .add("fit_worst_grid_cm", a.worst_grid_cm)
+          .add("cross_validated", validated);
+      if (validated)
+        j.add("held_out_max_total_err_pct", b.max_total_pct)
+            .add("held_out_max_stage_err_pct", b.max_stage_pct)
+            .add("held_out_worst_stage", b.worst_stage)
+            .add("held_out_worst_grid_cm", b.worst_grid_cm);
+      ctx.out << j << "\n";
+      continue;
+    }
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "  %-16s    ", f.name.c_str());
+    char fit[64];
+    std::snprintf(fit, sizeof fit, "%-46s", describe(a, has_total).c_str());
+    ctx.out << buf << fit
+            << (validated ? describe(b, has_total) : "(one grid size: nothing to hold out)")
+            << "\n";
+  }
+}
+
 int runCalibrate(const CommandContext& ctx) {
   if (!ctx.vm["table3"].as<bool>())
     throw UsageError("nothing to calibrate: give --table3 (fit to the seed's Tables 2-3)");
+  const bool cross_validate = ctx.vm["cross-validate"].as<bool>();
+  if (cross_validate && ctx.vm.count("write"))
+    throw UsageError(
+        "--cross-validate and --write do not combine: --write writes the fit to all grid "
+        "sizes, --cross-validate only reports held-out predictions");
   const auto work = referenceWork(ctx.config.world, ctx.config.gestalt);
   const auto fits = fitTables(work);
   const auto rows = compareWithTables(fits, work);
-  if (ctx.json) {
-    for (const auto& r : rows)
-      ctx.out << JsonLine()
-                     .add("record", "comparison")
-                     .add("processor", r.processor)
-                     .add("grid_cm", r.grid_cm)
-                     .add("stage", r.stage)
-                     .add("paper_s", r.paper_s)
-                     .add("model_s", r.model_s)
-                     .add("err_pct", r.err_pct)
-              << "\n";
+  if (cross_validate) {
+    printCrossValidation(ctx, fits, rows, crossValidate(work));
+  } else if (ctx.json) {
+    for (const auto& r : rows) ctx.out << rowJson(r, false) << "\n";
     for (const auto& f : fits)
       for (const Row row : allRows())
         ctx.out << JsonLine()
@@ -88,32 +230,17 @@ int runCalibrate(const CommandContext& ctx) {
                                             f.borrowed.end())
                 << "\n";
   } else {
+    printRows(ctx.out, rows, "grid", "model [s]");
     char buf[256];
-    std::string last;
-    for (const auto& r : rows) {
-      if (r.processor != last) {
-        ctx.out << "\n"
-                << r.processor << "\n  grid  stage             paper [s]    model [s]    error\n";
-        last = r.processor;
-      }
-      // A stage the paper did not time (0 s) has no relative error.
-      if (std::isfinite(r.err_pct))
-        std::snprintf(buf, sizeof buf, "  %2d cm %-16s %10.4g  %11.4g  %+7.1f %%\n", r.grid_cm,
-                      r.stage.c_str(), r.paper_s, r.model_s, r.err_pct);
-      else
-        std::snprintf(buf, sizeof buf, "  %2d cm %-16s %10.4g  %11.4g  (untimed)\n", r.grid_cm,
-                      r.stage.c_str(), r.paper_s, r.model_s);
-      ctx.out << buf;
-    }
     ctx.out << "\nfitted coefficients [s per call, s per unit, s per unit2] (* = borrowed from "
                "another processor)\n";
     for (const auto& f : fits) {
       ctx.out << "  " << f.name << "\n";
       for (const Row row : allRows()) {
         const bool b = std::find(f.borrowed.begin(), f.borrowed.end(), row) != f.borrowed.end();
-        std::snprintf(buf, sizeof buf, "    %-15s %12.5g %12.5g%s\n",
+        std::snprintf(buf, sizeof buf, "    %-15s %12.5g %12.5g %12.5g%s\n",
                       std::string(rowKey(row)).c_str(), f.costs[row][0], f.costs[row][1],
-                      b ? " *" : "");
+                      f.costs[row][2], b ? " *" : "");
         ctx.out << buf;
       }
     }
@@ -147,9 +274,12 @@ int runCalibrate(const CommandContext& ctx) {
 std::vector<CommandSpec> calibrateCommands() {
   return {
       {"calibrate", "fit processor costs to the seed's Table 3 (and Table 2); print paper vs model",
-       "--table3 [--write DIR] [--json]",
+       "--table3 [--cross-validate | --write DIR] [--json]",
        [](po::options_description& d) {
          d.add_options()("table3", po::bool_switch(), "fit to Tables 2-3 of the seed (required)")(
+             "cross-validate", po::bool_switch(),
+             "instead of paper vs model, predict each grid size from a fit to the other two; "
+             "print free parameters against data points (default: off)")(
              "write", po::value<std::string>()->value_name("DIR"),
              "also write the fitted processor files there, e.g. configs/processors (default: "
              "none)");

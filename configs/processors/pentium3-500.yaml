@@ -17,7 +17,7 @@ costs:  # [s per call, s per unit, s per second unit] per timing row (when not d
   blob: [0, 1.8879063347941864e-07, 0]  # Blob filtering [s, s/unit, s/unit2]
   xyz-map: [0, 5.331239160684829e-07, 0]  # Generating float range XYZ map [s, s/unit, s/unit2]
   add-to-grid: [0, 4.944706184009849e-06, 0]  # Add disparity map to grid [s, s/unit, s/unit2]
-  fit-planes: [0.015003017805281453, 0.00013031746229661545, 5.269228736204005e-06]  # Fit planes [s, s/unit, s/unit2]
+  fit-planes: [0, 0.00027057048968340383, 3.0892264331410874e-06]  # Fit planes [s, s/unit, s/unit2]
   traversability: [0, 1.997021270535528e-05, 9.930937107182263e-07]  # Traversability analysis [s, s/unit, s/unit2]
   arc-creation: [0, 3.5862559291904867e-07, 0]  # Arc creation [s, s/unit, s/unit2]
   path-votes: [0.004178239587347823, 5.5250149053686414e-05, 0]  # Path votes [s, s/unit, s/unit2]

@@ -17,7 +17,7 @@ costs:  # [s per call, s per unit, s per second unit] per timing row (when not d
   blob: [0, 1.0026303167274167e-06, 0]  # Blob filtering [s, s/unit, s/unit2]
   xyz-map: [0, 1.4364569339343867e-06, 0]  # Generating float range XYZ map [s, s/unit, s/unit2]
   add-to-grid: [0, 1.8581815866382168e-05, 0]  # Add disparity map to grid [s, s/unit, s/unit2]
-  fit-planes: [0.029568063287205675, 0.0004560597086931661, 1.3156516198419623e-05]  # Fit planes [s, s/unit, s/unit2]
+  fit-planes: [0, 0.0007481025507453298, 8.686589417519722e-06]  # Fit planes [s, s/unit, s/unit2]
   traversability: [0, 2.363988776205509e-05, 3.361555125945033e-06]  # Traversability analysis [s, s/unit, s/unit2]
   arc-creation: [0, 1.347686694538819e-06, 0]  # Arc creation [s, s/unit, s/unit2]
   path-votes: [0.019904681052103933, 0.00013747231397970392, 0]  # Path votes [s, s/unit, s/unit2]

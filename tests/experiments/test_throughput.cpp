@@ -1,14 +1,17 @@
 // The calibrated timing model and the throughput-vs-redundancy runs: Table 3
-// reproduction, processor files that match a fresh fit, modelled time that
-// is deterministic and moves with the processor ratios, the same arcs under
-// every policy, a traverse that survives killed and frozen workers, and a
-// co-processor reached over TCP.
+// reproduction and its leave-one-grid-out prediction (`ftsim calibrate
+// --table3 --cross-validate`), processor files that match a fresh fit,
+// modelled time that is deterministic and moves with the processor ratios,
+// the same arcs under every policy, a traverse that survives killed and
+// frozen workers, and a co-processor reached over TCP.
 #include <gtest/gtest.h>
 #include <signal.h>
 
 #include <cmath>
 #include <filesystem>
+#include <sstream>
 
+#include "ftsim/app/cli.h"
 #include "ftsim/app/config.h"
 #include "ftsim/base/file_io.h"
 #include "ftsim/base/param_yaml.h"
@@ -29,20 +32,81 @@ const std::vector<ReferenceWork>& reference() {
 }
 
 TEST(Calibration, ReproducesTable3WithinTolerances) {
+  // Fewer coefficients than grid sizes per row: the fit is not exact, and
+  // the worst stage is the RAD6000's fit-planes at 50 cm (−39 %).
   const auto rows = compareWithTables(fitTables(reference()), reference());
   int totals = 0, stages = 0;
   for (const auto& r : rows) {
     SCOPED_TRACE(r.processor + " " + std::to_string(r.grid_cm) + " cm " + r.stage);
     if (r.stage == "total") {
       ++totals;
-      EXPECT_LE(std::abs(r.err_pct), 15.0);
+      EXPECT_LE(std::abs(r.err_pct), 10.0);
     } else if (r.paper_s > 0.05) {
       ++stages;
-      EXPECT_LE(std::abs(r.err_pct), 25.0);
+      EXPECT_LE(std::abs(r.err_pct), 40.0);
     }
   }
   EXPECT_EQ(totals, 9);  // 3 processors × 3 grids
   EXPECT_GT(stages, 30);
+}
+
+TEST(Calibration, PredictsEachHeldOutGridFromTheOtherTwo) {
+  // The errors README reports: a total within 25 % of the paper for every
+  // processor and held-out grid, a major stage within 80 %.
+  std::vector<CalibrationRow> predicted;
+  for (const auto& fold : crossValidate(reference()))
+    predicted.insert(predicted.end(), fold.predicted.begin(), fold.predicted.end());
+  EXPECT_EQ(std::count_if(predicted.begin(), predicted.end(),
+                          [](const auto& r) { return r.stage == "total"; }),
+            9);
+  for (const char* p : {"rad6000-20", "sparc-300", "pentium3-500"}) {
+    SCOPED_TRACE(p);
+    const ErrorSummary e = summarizeErrors(predicted, p);
+    EXPECT_LE(e.max_total_pct, 25.0);
+    EXPECT_LE(e.max_stage_pct, 80.0) << e.worst_stage << " " << e.worst_grid_cm << " cm";
+  }
+}
+
+struct CliResult {
+  int code;
+  std::string out, err;
+};
+CliResult runCalibrateCli(std::vector<std::string> args) {
+  args.insert(args.begin(), "calibrate");
+  std::ostringstream out, err;
+  const int code = runCli(args, out, err);
+  return {code, out.str(), err.str()};
+}
+
+TEST(CalibrateCli, CrossValidatePrintsHeldOutPredictionsAndParameterCounts) {
+  const CliResult r = runCalibrateCli({"--table3", "--cross-validate", "--json"});
+  ASSERT_EQ(r.code, kExitOk) << r.err;
+  std::istringstream lines(r.out);
+  int held_out_totals = 0, parameters = 0, summaries = 0;
+  for (std::string line; std::getline(lines, line);) {
+    held_out_totals += line.find("\"record\":\"held-out\"") != std::string::npos &&
+                       line.find("\"stage\":\"total\"") != std::string::npos;
+    parameters += line.find("\"record\":\"parameters\"") != std::string::npos;
+    summaries += line.find("\"record\":\"error-summary\"") != std::string::npos;
+  }
+  EXPECT_EQ(held_out_totals, 9);  // 3 processors × 3 held-out grids
+  EXPECT_EQ(parameters, 16);      // 4 processors × (all grids + 3 folds)
+  EXPECT_EQ(summaries, 4);
+  const CliResult human = runCalibrateCli({"--table3", "--cross-validate"});
+  EXPECT_EQ(human.code, kExitOk) << human.err;
+  EXPECT_NE(human.out.find("free parameters / paper times fitted"), std::string::npos);
+}
+
+TEST(CalibrateCli, BadCombinationsExitTwoWithOneMessage) {
+  for (const auto& args : std::vector<std::vector<std::string>>{
+           {"--cross-validate"},
+           {"--table3", "--cross-validate", "--write", "configs/processors"}}) {
+    const CliResult r = runCalibrateCli(args);
+    EXPECT_EQ(r.code, kExitUsage) << args.back();
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find(args.size() == 1 ? "--table3" : "--write"), std::string::npos) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
 }
 
 TEST(Calibration, ProcessorFilesMatchAFreshFit) {

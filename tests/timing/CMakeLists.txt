@@ -1,1 +1,1 @@
-ftsim_test(test_timing SOURCES test_event_queue.cpp DEPS ftsim::timing)
+ftsim_test(test_timing SOURCES test_event_queue.cpp test_calibration.cpp DEPS ftsim::timing)

@@ -82,6 +82,24 @@ const std::map<std::pair<std::string, int>, double> kTotals = {
     {{"rad6000-20", 50}, 11.5},    {{"rad6000-20", 20}, 15.4},    {{"rad6000-20", 10}, 42.2},
 };
 
+// The forms of the header's table, in Row order: [per call, per unit, per
+// second unit].
+constexpr CostForm kForms[kRowCount] = {
+    {true, true, false},   // init: call + grid cell
+    {false, true, false},  // box-filter: pixel
+    {false, true, false},  // dog: pixel
+    {false, true, false},  // rectification: pixel
+    {false, true, false},  // preprocessing: pixel
+    {false, true, false},  // correlation: pixel × disparity
+    {false, true, false},  // blob: pixel
+    {false, true, false},  // xyz-map: point
+    {false, true, false},  // add-to-grid: point
+    {false, true, true},   // fit-planes: useful cell + patch cell
+    {false, true, true},   // traversability: analysed cell + patch cell
+    {false, true, false},  // arc-creation: arc cell
+    {true, true, false},   // path-votes: call + arc cell voted
+};
+
 const WorkVector& workAt(const std::vector<ReferenceWork>& work, int grid_cm) {
   for (const auto& w : work)
     if (w.grid_cm == grid_cm) return w.work;
@@ -137,18 +155,25 @@ double relError(const std::vector<Point>& pts, const RowCost& c) {
   return e;
 }
 
-// Non-negative least squares on relative error, by trying every subset of
-// the measures a row has (at most 3). A measure that does not vary over the
-// points cannot be told apart from the per-call cost, so the per-unit form
-// wins there; among feasible fits, fewer coefficients are kept unless more
-// reduce the error by a fifth.
-RowCost fitRow(const std::vector<Point>& pts) {
-  std::array<bool, kMeasures> present{};
-  for (const auto& p : pts)
-    for (std::size_t k = 0; k < kMeasures; ++k) present[k] = present[k] || p.x[k] != 0;
+// The measures of `form` that the work at `pts` has (a row may count none
+// of its second unit on some scene).
+CostForm usableMeasures(const std::vector<Point>& pts, const CostForm& form) {
+  CostForm usable = form;
+  for (std::size_t k = 0; k < kMeasures; ++k)
+    usable[k] = usable[k] &&
+                std::any_of(pts.begin(), pts.end(), [&](const Point& p) { return p.x[k] != 0; });
+  return usable;
+}
+
+// Non-negative least squares on relative error over the measures of `form`,
+// by trying every subset of them (at most 3): the optimum is the best
+// feasible unconstrained fit on some subset. A subset needs as many points
+// as coefficients; at equal error (a smaller subset already exact) the
+// smaller subset wins.
+RowCost fitRow(const std::vector<Point>& pts, const CostForm& form) {
+  const CostForm usable = usableMeasures(pts, form);
   RowCost best{};
   double best_err = std::numeric_limits<double>::infinity();
-  int best_size = 0;
   // Subsets in order of size, the per-unit measures first.
   const std::array<std::array<bool, kMeasures>, 7> subsets = {{{false, true, false},
                                                                {false, false, true},
@@ -158,24 +183,31 @@ RowCost fitRow(const std::vector<Point>& pts) {
                                                                {true, false, true},
                                                                {true, true, true}}};
   for (const auto& use : subsets) {
-    int size = 0;
+    std::size_t size = 0;
     bool ok = true;
     for (std::size_t k = 0; k < kMeasures; ++k) {
-      ok = ok && (!use[k] || present[k]);
+      ok = ok && (!use[k] || usable[k]);
       size += use[k];
     }
-    if (!ok || static_cast<std::size_t>(size) > pts.size()) continue;
+    if (!ok || size > pts.size()) continue;
     RowCost c;
     if (!solveSubset(pts, use, &c)) continue;
     if (std::any_of(c.begin(), c.end(), [](double v) { return v < 0; })) continue;
     const double e = relError(pts, c);
-    if (best_size == 0 || (size > best_size ? e < 0.8 * best_err - 1e-12 : e < best_err - 1e-12)) {
+    if (std::isinf(best_err) || e < best_err - 1e-12 * (1 + best_err)) {
       best = c;
       best_err = e;
-      best_size = size;
     }
   }
   return best;
+}
+
+// Coefficients a fit of `form` to `pts` chooses: its usable measures, or the
+// number of points if fewer.
+int freeParameters(const std::vector<Point>& pts, const CostForm& form) {
+  const CostForm usable = usableMeasures(pts, form);
+  return std::min(static_cast<int>(std::count(usable.begin(), usable.end(), true)),
+                  static_cast<int>(pts.size()));
 }
 
 }  // namespace
@@ -204,23 +236,33 @@ std::optional<double> paperTotal(const std::string& processor, int grid_cm) {
   return it->second;
 }
 
-std::vector<FittedProcessor> fitTables(const std::vector<ReferenceWork>& work) {
+CostForm costForm(Row r) { return kForms[static_cast<std::size_t>(r)]; }
+
+int formSize(Row r) {
+  const CostForm f = costForm(r);
+  return static_cast<int>(std::count(f.begin(), f.end(), true));
+}
+
+std::vector<FittedProcessor> fitTables(const std::vector<ReferenceWork>& work,
+                                       const std::vector<PaperTime>& times,
+                                       std::optional<int> held_out_grid_cm) {
   std::vector<FittedProcessor> fits;
   std::vector<std::array<bool, kRowCount>> timed;
   for (const auto& table : kTables) {
     FittedProcessor f{table.name, {}, {}};
     std::array<bool, kRowCount> has{};
-    for (const auto& l : table.lines) {
+    for (const Row row : allRows()) {
       std::vector<Point> pts;
-      const double ts[3] = {l.t50, l.t20, l.t10};
-      const int gs[3] = {50, 20, 10};
-      for (int i = 0; i < 3; ++i) {
-        if (ts[i] < 0 || ts[i] < table.resolution || ts[i] == 0) continue;
-        pts.push_back({workAt(work, gs[i])[l.row], ts[i]});
+      for (const PaperTime& t : times) {
+        if (t.processor != table.name || t.row != row || t.grid_cm == held_out_grid_cm) continue;
+        if (!t.seconds || *t.seconds == 0 || *t.seconds < table.resolution) continue;
+        pts.push_back({workAt(work, t.grid_cm)[row], *t.seconds});
       }
       if (pts.empty()) continue;
-      f.costs[l.row] = fitRow(pts);
-      has[static_cast<std::size_t>(l.row)] = true;
+      f.costs[row] = fitRow(pts, costForm(row));
+      f.data_points += static_cast<int>(pts.size());
+      f.free_parameters += freeParameters(pts, costForm(row));
+      has[static_cast<std::size_t>(row)] = true;
     }
     fits.push_back(f);
     timed.push_back(has);
@@ -253,7 +295,8 @@ std::vector<FittedProcessor> fitTables(const std::vector<ReferenceWork>& work) {
 }
 
 std::vector<CalibrationRow> compareWithTables(const std::vector<FittedProcessor>& fits,
-                                              const std::vector<ReferenceWork>& work) {
+                                              const std::vector<ReferenceWork>& work,
+                                              const std::vector<PaperTime>& times) {
   std::vector<CalibrationRow> out;
   auto fitOf = [&](const std::string& name) -> const FittedProcessor& {
     for (const auto& f : fits)
@@ -262,7 +305,7 @@ std::vector<CalibrationRow> compareWithTables(const std::vector<FittedProcessor>
     return fits.front();
   };
   std::map<std::pair<std::string, int>, std::pair<double, double>> totals;
-  for (const PaperTime& p : paperTimes()) {
+  for (const PaperTime& p : times) {
     if (!p.seconds) continue;
     const FittedProcessor& f = fitOf(p.processor);
     ProcessorModel m{{}, f.costs};
@@ -281,6 +324,44 @@ std::vector<CalibrationRow> compareWithTables(const std::vector<FittedProcessor>
         {key.first, key.second, "total", *total, pm.second, 100 * (pm.second - *total) / *total});
   }
   return out;
+}
+
+ErrorSummary summarizeErrors(const std::vector<CalibrationRow>& rows,
+                             const std::string& processor) {
+  ErrorSummary s;
+  for (const CalibrationRow& r : rows)
+    if (r.processor == processor && r.stage == "total")
+      s.max_total_pct = std::max(s.max_total_pct, std::abs(r.err_pct));
+  for (const CalibrationRow& r : rows) {
+    if (r.processor != processor || r.stage == "total" || !std::isfinite(r.err_pct)) continue;
+    const auto total = paperTotal(processor, r.grid_cm);
+    // Table 2 has no total: its stages all count.
+    if (total && r.paper_s < kMajorStageShare * *total) continue;
+    if (std::abs(r.err_pct) > s.max_stage_pct) {
+      s.max_stage_pct = std::abs(r.err_pct);
+      s.worst_stage = r.stage;
+      s.worst_grid_cm = r.grid_cm;
+    }
+  }
+  return s;
+}
+
+std::vector<CrossValidationFold> crossValidate(const std::vector<ReferenceWork>& work,
+                                               const std::vector<PaperTime>& times) {
+  std::vector<CrossValidationFold> folds;
+  for (const int grid : kTableGrids) {
+    CrossValidationFold fold{grid, fitTables(work, times, grid), {}};
+    for (CalibrationRow& r : compareWithTables(fold.fits, work, times)) {
+      if (r.grid_cm != grid) continue;
+      // A processor timed at the held-out grid only has nothing to predict from.
+      const bool fitted = std::any_of(fold.fits.begin(), fold.fits.end(), [&](const auto& f) {
+        return f.name == r.processor && f.data_points > 0;
+      });
+      if (fitted) fold.predicted.push_back(std::move(r));
+    }
+    folds.push_back(std::move(fold));
+  }
+  return folds;
 }
 
 }  // namespace ftsim::timing
