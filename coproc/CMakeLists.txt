@@ -7,9 +7,10 @@ ftsim_library(coproc
     src/frame.cpp
     src/jobs.cpp
     src/nav_jobs.cpp
+    src/persistent_state.cpp
     src/worker.cpp
   PUBLIC_DEPS ftsim::base ftsim::vision ftsim::nav Boost::headers Threads::Threads
-  PRIVATE_DEPS spdlog::spdlog)
+  PRIVATE_DEPS ftsim::voter spdlog::spdlog)
 
 add_executable(ftsim-coproc src/worker_main.cpp)
 target_link_libraries(ftsim-coproc PRIVATE ftsim::coproc Boost::program_options spdlog::spdlog)

@@ -2,6 +2,7 @@
 
 #include <bit>
 #include <cstring>
+#include <limits>
 
 #include "ftsim/coproc/crc32c.h"
 
@@ -10,7 +11,7 @@ namespace {
 
 bool knownType(std::uint16_t t) {
   return t >= static_cast<std::uint16_t>(MessageType::kHello) &&
-         t <= static_cast<std::uint16_t>(MessageType::kReject);
+         t <= static_cast<std::uint16_t>(MessageType::kStateReport);
 }
 
 }  // namespace
@@ -35,6 +36,12 @@ std::string_view toString(MessageType t) {
       return "shutdown";
     case MessageType::kReject:
       return "reject";
+    case MessageType::kJobStarted:
+      return "job-started";
+    case MessageType::kStateRequest:
+      return "state-request";
+    case MessageType::kStateReport:
+      return "state-report";
   }
   return "?";
 }
@@ -116,6 +123,13 @@ HeaderResult parseHeader(std::span<const std::uint8_t> bytes, std::uint32_t max_
   return r;
 }
 
+std::optional<FrameHeader> peekHeader(std::span<const std::uint8_t> frame) {
+  if (frame.size() < kHeaderSize) return std::nullopt;
+  const HeaderResult h = parseHeader(frame, std::numeric_limits<std::uint32_t>::max());
+  if (h.error) return std::nullopt;
+  return h.header;
+}
+
 std::optional<FrameError> verifyPayload(const FrameHeader& header,
                                         std::span<const std::uint8_t> payload) {
   if (payload.size() != header.payload_len || crc32c(payload) != header.crc)
@@ -176,11 +190,21 @@ Bytes encode(const JobMessage& m) {
   e.putBytes(m.body);
   return e.take();
 }
-Bytes encode(const ResultMessage& m) {
-  Encoder e;
+namespace {
+// Everything of a ResultMessage before its body.
+void putResultHead(Encoder& e, const ResultMessage& m) {
   e.put<std::uint16_t>(m.kind);
   e.put<std::uint8_t>(static_cast<std::uint8_t>(m.status));
   e.putString(m.error);
+  e.put<std::int64_t>(m.execution.tid);
+  e.put<std::int64_t>(m.execution.start_ns);
+  e.put<std::int64_t>(m.execution.end_ns);
+}
+}  // namespace
+
+Bytes encode(const ResultMessage& m) {
+  Encoder e;
+  putResultHead(e, m);
   e.putBytes(m.body);
   return e.take();
 }
@@ -195,9 +219,7 @@ MessageParts jobParts(std::uint16_t kind, std::shared_ptr<const Bytes> body) {
 
 MessageParts resultParts(ResultMessage&& m) {
   Encoder e;
-  e.put<std::uint16_t>(m.kind);
-  e.put<std::uint8_t>(static_cast<std::uint8_t>(m.status));
-  e.putString(m.error);
+  putResultHead(e, m);
   e.put<std::uint64_t>(m.body.size());
   MessageParts p{e.take(), std::make_shared<const Bytes>(std::move(m.body)), 0};
   p.crc = crc32c(*p.body, crc32c(p.head));
@@ -207,6 +229,23 @@ MessageParts resultParts(ResultMessage&& m) {
 Bytes encode(const Reject& m) {
   Encoder e;
   e.putString(m.reason);
+  return e.take();
+}
+Bytes encode(const JobStarted& m) {
+  Encoder e;
+  e.put<std::int64_t>(m.tid);
+  e.put<std::int64_t>(m.start_ns);
+  return e.take();
+}
+Bytes encode(const StateReport& m) {
+  Encoder e;
+  e.put<std::uint32_t>(static_cast<std::uint32_t>(m.regions.size()));
+  for (const StateRegion& r : m.regions) {
+    e.putString(r.name);
+    e.put<std::uint64_t>(r.size);
+    e.put<std::uint64_t>(r.digest_low);
+    e.put<std::uint64_t>(r.digest_high);
+  }
   return e.take();
 }
 
@@ -266,6 +305,9 @@ ResultMessage decodeResultHead(std::span<const std::uint8_t> p,
   if (s > static_cast<std::uint8_t>(JobStatus::kFailed)) throw DecodeError("unknown job status");
   m.status = static_cast<JobStatus>(s);
   m.error = d.getString(1 << 16);
+  m.execution.tid = d.get<std::int64_t>();
+  m.execution.start_ns = d.get<std::int64_t>();
+  m.execution.end_ns = d.get<std::int64_t>();
   body = d.getByteSpan();
   d.expectEnd();
   return m;
@@ -290,6 +332,30 @@ ResultMessage decodeResult(Bytes&& p) {
 Reject decodeReject(std::span<const std::uint8_t> p) {
   Decoder d(p);
   Reject m{d.getString(4096)};
+  d.expectEnd();
+  return m;
+}
+JobStarted decodeJobStarted(std::span<const std::uint8_t> p) {
+  Decoder d(p);
+  JobStarted m;
+  m.tid = d.get<std::int64_t>();
+  m.start_ns = d.get<std::int64_t>();
+  d.expectEnd();
+  return m;
+}
+StateReport decodeStateReport(std::span<const std::uint8_t> p) {
+  Decoder d(p);
+  StateReport m;
+  const auto n = d.get<std::uint32_t>();
+  // Each region takes at least 28 bytes (a name length, three words).
+  if (n > d.remaining() / 28) throw DecodeError("more state regions than the payload holds");
+  m.regions.resize(n);
+  for (StateRegion& r : m.regions) {
+    r.name = d.getString(4096);
+    r.size = d.get<std::uint64_t>();
+    r.digest_low = d.get<std::uint64_t>();
+    r.digest_high = d.get<std::uint64_t>();
+  }
   d.expectEnd();
   return m;
 }

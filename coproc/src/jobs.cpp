@@ -46,15 +46,16 @@ ResultMessage runEcho(std::span<const std::uint8_t> body) {
 
 }  // namespace
 
-ResultMessage executeJob(std::uint16_t kind, std::span<const std::uint8_t> body) {
+ResultMessage executeJob(std::uint16_t kind, std::span<const std::uint8_t> body,
+                         const StageProbes& probes) {
   try {
     switch (static_cast<JobKind>(kind)) {
       case JobKind::kEcho:
         return runEcho(body);
       case JobKind::kStereo:
-        return {kind, JobStatus::kOk, "", runStereoJob(body)};
+        return {kind, JobStatus::kOk, "", runStereoJob(body, probes)};
       case JobKind::kGestalt:
-        return {kind, JobStatus::kOk, "", runGestaltJob(body)};
+        return {kind, JobStatus::kOk, "", runGestaltJob(body, probes)};
       default:
         return {kind, JobStatus::kRejected, "unknown job kind " + std::to_string(kind), {}};
     }

@@ -7,6 +7,7 @@
 
 #include "ftsim/base/check.h"
 #include "ftsim/base/errors.h"
+#include "ftsim/coproc/persistent_state.h"
 
 namespace ftsim::coproc {
 namespace {
@@ -178,7 +179,9 @@ nav::VoteRow getRow(Decoder& d) {
 
 std::mutex g_pipelines_mutex;
 // Stereo pipelines by encoded parameters. A cache of derived tables
-// (rectification maps), not job state: a fresh worker rebuilds it.
+// (rectification maps) and of the parameters, not job state — a fresh worker
+// rebuilds it — but read again by later jobs, so an upset in it persists:
+// declared in jobPersistentState().
 std::map<std::string, std::unique_ptr<vision::StereoPipeline>> g_pipelines;
 
 vision::StereoPipeline& pipelineFor(const vision::StereoParams& p) {
@@ -344,9 +347,28 @@ nav::GestaltOutput decodeGestaltResult(std::span<const std::uint8_t> body) {
   return r;
 }
 
-Bytes runStereoJob(std::span<const std::uint8_t> body) {
+PersistentState& jobPersistentState() {
+  static PersistentState state = [] {
+    PersistentState s;
+    s.add("stereo-pipeline", [](const PersistentState::Visitor& f) {
+      std::lock_guard lock(g_pipelines_mutex);
+      std::size_t n = 0;
+      for (auto& [key, pipeline] : g_pipelines) {
+        const std::string at = std::to_string(n++) + "/";
+        pipeline->forEachKeptBuffer([&](std::string_view name, std::span<std::byte> bytes) {
+          f(at + std::string(name), bytes);
+        });
+      }
+    });
+    return s;
+  }();
+  return state;
+}
+
+Bytes runStereoJob(std::span<const std::uint8_t> body, const StageProbes& probes) {
   const StereoJob job = decodeStereoJob(body);
-  const vision::StereoResult s = pipelineFor(job.params).run(job.left, job.right, job.models);
+  const vision::StereoResult s =
+      pipelineFor(job.params).run(job.left, job.right, job.models, probes);
   StereoJobResult r;
   r.disparity = s.disparity;
   r.level = s.level;
@@ -368,10 +390,10 @@ Bytes runStereoJob(std::span<const std::uint8_t> body) {
   return encode(r);
 }
 
-Bytes runGestaltJob(std::span<const std::uint8_t> body) {
+Bytes runGestaltJob(std::span<const std::uint8_t> body, const StageProbes& probes) {
   GestaltJob job = decodeGestaltJob(body);
-  const nav::GestaltOutput out =
-      nav::gestaltStep(job.params, std::move(job.map), job.points, job.estimate, job.goal);
+  const nav::GestaltOutput out = nav::gestaltStep(job.params, std::move(job.map), job.points,
+                                                  job.estimate, job.goal, probes);
   return encodeGestaltResult(out);
 }
 

@@ -1,6 +1,7 @@
 #include "ftsim/coproc/worker.h"
 
 #include <spdlog/spdlog.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -12,6 +13,7 @@
 #include "ftsim/base/file_io.h"
 #include "ftsim/coproc/channel.h"
 #include "ftsim/coproc/jobs.h"
+#include "ftsim/coproc/persistent_state.h"
 
 namespace ftsim::coproc {
 namespace {
@@ -22,6 +24,18 @@ using asio::ip::tcp;
 // Jobs accepted and not yet finished, over every connection of the process.
 std::atomic<int> g_jobs_running{0};
 using asio::local::stream_protocol;
+
+// [ns] CLOCK_MONOTONIC: the clock a ptrace injector on the same host reads.
+std::int64_t monotonicNs() {
+  timespec t{};
+  ::clock_gettime(CLOCK_MONOTONIC, &t);
+  return static_cast<std::int64_t>(t.tv_sec) * 1'000'000'000 + t.tv_nsec;
+}
+
+// The channel of a new connection, wrapped when the options say so.
+std::shared_ptr<Channel> workerChannel(std::shared_ptr<Channel> ch, const WorkerOptions& opt) {
+  return opt.wrap_channel ? opt.wrap_channel(std::move(ch)) : ch;
+}
 
 // Compares without an early exit, so timing does not reveal the token.
 bool sameToken(const std::string& a, const std::string& b) {
@@ -112,6 +126,9 @@ class Session : public std::enable_shared_from_this<Session> {
         const JobView v = decodeJobView(f.payload);  // checks the message; body is a view
         return startJob(f.job_id, v.kind, v.body, std::move(f.payload));
       }
+      case MessageType::kStateRequest:
+        channel_->send(MessageType::kStateReport, f.job_id, encode(jobPersistentState().report()));
+        return;
       case MessageType::kShutdown:
         spdlog::debug("shutdown requested");
         shutdown_requested_ = true;
@@ -142,7 +159,17 @@ class Session : public std::enable_shared_from_this<Session> {
     ++g_jobs_running;  // counted from acceptance: a job queued counts as running
     auto self = shared_from_this();
     asio::post(jobs_, [self, job_id, kind, body, payload = std::move(payload)]() mutable {
-      ResultMessage r = executeJob(kind, body);
+      JobExecution ex;
+      ex.tid = static_cast<std::int64_t>(::gettid());
+      ex.start_ns = monotonicNs();
+      if (self->opt_.report_job_start)
+        asio::post(self->io_, [self, job_id, started = JobStarted{ex.tid, ex.start_ns}] {
+          if (self->channel_->isOpen())
+            self->channel_->send(MessageType::kJobStarted, job_id, encode(started));
+        });
+      ResultMessage r = executeJob(kind, body, self->opt_.probes);
+      ex.end_ns = monotonicNs();
+      r.execution = ex;
       // The job's bytes are released here, on the job thread, as in-process.
       Bytes().swap(payload);
       // Encoded (head, CRC) on the job thread, which is otherwise idle now.
@@ -215,7 +242,8 @@ class TcpServer {
       const std::string peer =
           ep_ec ? "?" : ep.address().to_string() + ":" + std::to_string(ep.port());
       auto session = std::make_shared<Session>(
-          io_, jobs_, makeSocketChannel(std::move(s), opt_.max_payload), opt_, true, peer);
+          io_, jobs_, workerChannel(makeSocketChannel(std::move(s), opt_.max_payload), opt_), opt_,
+          true, peer);
       session->start([this](int) {
         if (opt_.serve_forever)
           acceptNext();
@@ -273,9 +301,9 @@ int runWorker(const WorkerOptions& opt) {
     if (opt.mode == WorkerOptions::Mode::kConnectUnix) {
       stream_protocol::socket s(io);
       s.connect(stream_protocol::endpoint(opt.unix_path));
-      auto session =
-          std::make_shared<Session>(io, jobs, makeSocketChannel(std::move(s), opt.max_payload), opt,
-                                    false, "unix:" + opt.unix_path);
+      auto session = std::make_shared<Session>(
+          io, jobs, workerChannel(makeSocketChannel(std::move(s), opt.max_payload), opt), opt,
+          false, "unix:" + opt.unix_path);
       session->start([&](int c) {
         code = c;
         io.stop();

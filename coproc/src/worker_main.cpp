@@ -37,7 +37,9 @@ int main(int argc, char** argv) {
   // page-faults them in again (~1200 faults and ~2 ms of kernel time per
   // navigation cycle). Allocations up to 32 MiB stay on the heap and free
   // space is trimmed only beyond 64 MiB. Performance only: results, protocol
-  // and limits (the address-space rlimit still applies) are unchanged.
+  // and limits (the address-space rlimit still applies) are unchanged. Not
+  // persistent state either: freed memory is handed out again uninitialised
+  // and every user writes it before reading (persistent_state.h).
   ::mallopt(M_MMAP_THRESHOLD, 32 << 20);
   ::mallopt(M_TRIM_THRESHOLD, 64 << 20);
   po::options_description desc(
@@ -62,6 +64,9 @@ int main(int argc, char** argv) {
       "threads", po::value<int>()->default_value(1)->value_name("N"),
       "OpenCV threads per job, 0 = one per core (a co-processor is one processor)")(
       "once", po::bool_switch(), "with --listen: exit after the first master leaves")(
+      "report-job-start", po::bool_switch(),
+      "send a job-started message (job thread id, start instant) when a job begins; only for "
+      "masters that expect it (default: off)")(
       "log-level", po::value<std::string>()->default_value("info"),
       "trace, debug, info, warn, error or off (stderr)")("help,h", po::bool_switch(),
                                                          "show this help");
@@ -97,6 +102,7 @@ int main(int argc, char** argv) {
   opt.processor = vm["processor"].as<std::string>();
   opt.max_payload = vm["max-payload"].as<std::uint32_t>();
   opt.serve_forever = !vm["once"].as<bool>();
+  opt.report_job_start = vm["report-job-start"].as<bool>();
   const bool connect = vm.count("connect"), listen = vm.count("listen");
   if (connect == listen)
     usage("give exactly one of --connect unix:PATH or --listen tcp://HOST:PORT");

@@ -130,7 +130,8 @@ std::size_t selectArc(std::span<const std::uint8_t> merged, std::span<const Arc>
 namespace detail {
 
 void voteArcs(const GestaltParams& p, const MapState& map, const vision::Pose& est,
-              const Eigen::Vector2d& goal, GestaltOutput& out, StageTimer& timer) {
+              const Eigen::Vector2d& goal, GestaltOutput& out, StageTimer& timer,
+              const StageProbes& probes) {
   GestaltWorkCounts& work = out.work;
   out.arcs = candidateArcs(p);
   const std::vector<Arc>& arcs = out.arcs;
@@ -248,6 +249,16 @@ void voteArcs(const GestaltParams& p, const MapState& map, const vision::Pose& e
     out.merged.certainty[a] = static_cast<std::uint8_t>(std::max(hc, wc));
   }
   work.votes += na;
+  if (!probes.empty()) {
+    namespace gs = gestalt_stage;
+    probeVector(probes, gs::kPathVotes, gs::kHazardGoodness, out.hazard.goodness);
+    probeVector(probes, gs::kPathVotes, gs::kHazardCertainty, out.hazard.certainty);
+    probeVector(probes, gs::kPathVotes, gs::kWaypointGoodness, out.waypoint.goodness);
+    probeVector(probes, gs::kPathVotes, gs::kWaypointCertainty, out.waypoint.certainty);
+    probeVector(probes, gs::kPathVotes, gs::kMergedGoodness, out.merged.goodness);
+    probeVector(probes, gs::kPathVotes, gs::kMergedCertainty, out.merged.certainty);
+    probeVector(probes, gs::kPathVotes, gs::kVetoed, out.vetoed);
+  }
 
   // ---- Select among the arcs GESTALT may drive: the forward and backward
   // arcs that are not vetoed; only when every one of them is vetoed, the

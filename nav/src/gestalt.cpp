@@ -71,14 +71,24 @@ void checkInputs(const GestaltParams& p, const MapState& m, const vision::Pose& 
     throw InputError("GESTALT goal is not finite");
 }
 
+// The moments as doubles (ten per cell).
+void probeMoments(const StageProbes& probes, std::string_view stage, MapState& map) {
+  StageBuffer b = contiguousStageBuffer(stage, gestalt_stage::kMoments, std::span(map.moments));
+  b.element = StageElement::kF64;
+  b.element_size = sizeof(double);
+  probes(b);
+}
+
 GestaltOutput step(const GestaltParams& p, MapState map, std::span<const Eigen::Vector3f> points,
-                   const vision::Pose& est, const Eigen::Vector2d& goal) {
+                   const vision::Pose& est, const Eigen::Vector2d& goal,
+                   const StageProbes& probes) {
   GestaltOutput out;
   detail::StageTimer timer(&out.host_ms);
   GestaltWorkCounts& work = out.work;
 
   detail::recentreMap(p, map, est.x, est.y, work);
   timer.lap(GestaltStage::kInit);
+  if (!probes.empty()) probeMoments(probes, gestalt_stage::kInit, map);
 
   // Points to the map frame and into their cells, then into the grid, a
   // chunk at a time (the chunk stays in cache; each half is timed as its
@@ -99,11 +109,21 @@ GestaltOutput step(const GestaltParams& p, MapState map, std::span<const Eigen::
     ++map.cycle;
     timer.lap(GestaltStage::kAddToGrid);
   }
+  if (!probes.empty()) {
+    probeMoments(probes, gestalt_stage::kAddToGrid, map);
+    detail::probeVector(probes, gestalt_stage::kAddToGrid, gestalt_stage::kIdle, map.idle);
+  }
 
   out.analysis = analyseTraversability(p, map, &work, &out.host_ms);
   timer.restart();  // analyseTraversability charged its own two stages
+  if (!probes.empty()) {
+    namespace gs = gestalt_stage;
+    detail::probeVector(probes, gs::kTraversability, gs::kGoodness, map.goodness);
+    detail::probeVector(probes, gs::kTraversability, gs::kCertainty, map.certainty);
+    detail::probeVector(probes, gs::kTraversability, gs::kUnknown, map.unknown);
+  }
 
-  detail::voteArcs(p, map, est, goal, out, timer);
+  detail::voteArcs(p, map, est, goal, out, timer, probes);
   out.map = std::move(map);
   return out;
 }
@@ -112,16 +132,16 @@ GestaltOutput step(const GestaltParams& p, MapState map, std::span<const Eigen::
 
 GestaltOutput gestaltStep(const GestaltParams& params, const MapState& map,
                           std::span<const Eigen::Vector3f> points, const vision::Pose& estimate,
-                          const Eigen::Vector2d& goal) {
+                          const Eigen::Vector2d& goal, const StageProbes& probes) {
   checkInputs(params, map, estimate, goal);
-  return step(params, map, points, estimate, goal);
+  return step(params, map, points, estimate, goal, probes);
 }
 
 GestaltOutput gestaltStep(const GestaltParams& params, MapState&& map,
                           std::span<const Eigen::Vector3f> points, const vision::Pose& estimate,
-                          const Eigen::Vector2d& goal) {
+                          const Eigen::Vector2d& goal, const StageProbes& probes) {
   checkInputs(params, map, estimate, goal);
-  return step(params, std::move(map), points, estimate, goal);
+  return step(params, std::move(map), points, estimate, goal, probes);
 }
 
 std::vector<std::uint8_t> canonicalBytes(const GestaltOutput& o) {

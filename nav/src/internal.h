@@ -114,8 +114,17 @@ void accumulatePoints(MapState& map, const PointBins& points, std::vector<std::u
 void ageCells(const GestaltParams& p, MapState& map, const std::vector<std::uint8_t>& touched,
               GestaltWorkCounts& work);
 
-/// Stages 6–7: arcs, votes and selection, filling the vote fields of `out`.
+/// Stages 6–7: arcs, votes and selection, filling the vote fields of `out`;
+/// `probes` see the vote rows before the selection (path_votes).
 void voteArcs(const GestaltParams& p, const MapState& map, const vision::Pose& estimate,
-              const Eigen::Vector2d& goal, GestaltOutput& out, StageTimer& timer);
+              const Eigen::Vector2d& goal, GestaltOutput& out, StageTimer& timer,
+              const StageProbes& probes);
+
+/// Shows the per-cell or per-arc vector `v` as buffer `buffer` of `stage`.
+template <class T>
+void probeVector(const StageProbes& probes, std::string_view stage, std::string_view buffer,
+                 std::vector<T>& v) {
+  probes(contiguousStageBuffer(stage, buffer, std::span(v)));
+}
 
 }  // namespace ftsim::nav::detail

@@ -157,6 +157,12 @@ enum CellStatus : std::uint8_t { kEdge, kNoData, kTooLittle, kValid };
 // Working buffers of one analysis, kept per thread between calls: fresh,
 // they would be about 1 MB per call at 10 cm cells, which the allocator
 // takes from the OS and gives back as zeroed pages (a tenth of a step).
+// Only their storage outlives a call, not their values: every element an
+// analysis reads it has written earlier in the same call (assign / resize
+// then a full pass; windowExtreme and vanHerk write every element they read
+// back). So they are not persistent state — an upset left in them is
+// overwritten before the next analysis could see it — and a worker does not
+// declare them (DESIGN.md, "Anything a worker does keep between jobs").
 struct Scratch {
   std::vector<double> sat, hi, lo, zmax, zmin, plane_step, mean_x, mean_y, mean_z;
   std::vector<std::uint8_t> status;

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "correlator_internal.h"
+#include "ftsim/base/check.h"
 #include "ftsim/base/errors.h"
 #include "ftsim/vision/stereo.h"
 #include "ftsim/vision/stereo_stages.h"
@@ -47,15 +48,84 @@ struct Rectification {
   RemapTable left, right;
 };
 
+// A cv::Mat (single- or multi-channel, possibly with padded rows) as a
+// stage buffer.
+StageBuffer matBuffer(std::string_view stage, std::string_view buffer, const cv::Mat& m) {
+  StageBuffer b;
+  b.stage = stage;
+  b.buffer = buffer;
+  switch (m.depth()) {
+    case CV_8U:
+      b.element = StageElement::kU8;
+      break;
+    case CV_16S:
+      b.element = StageElement::kS16;
+      break;
+    case CV_32S:
+      b.element = StageElement::kS32;
+      break;
+    case CV_32F:
+      b.element = StageElement::kF32;
+      break;
+    default:
+      b.element = StageElement::kRecord;
+  }
+  b.element_size = m.elemSize1();
+  b.rows = static_cast<std::size_t>(m.rows);
+  b.row_bytes = static_cast<std::size_t>(m.cols) * m.elemSize();
+  b.stride = m.step[0];
+  const std::size_t span = m.rows > 0 ? (b.rows - 1) * b.stride + b.row_bytes : 0;
+  b.bytes = {reinterpret_cast<std::byte*>(m.data), span};
+  return b;
+}
+
+// Shows the left and right image of one boundary.
+void probePair(const StageProbes& probes, std::string_view stage, const cv::Mat& left,
+               const cv::Mat& right) {
+  if (probes.empty()) return;
+  probes(matBuffer(stage, stereo_stage::kLeft, left));
+  probes(matBuffer(stage, stereo_stage::kRight, right));
+}
+
+// A row of `n` int16 values, `rows` rows `stride` values apart, that the
+// kernel handed on as const but owns in its (mutable) workspace.
+StageBuffer rowBuffer(std::string_view buffer, const std::int16_t* p, std::size_t rows,
+                      std::size_t n, std::size_t stride, int y) {
+  StageBuffer b;
+  b.stage = stereo_stage::kCorrelateRow;
+  b.buffer = buffer;
+  b.element = StageElement::kS16;
+  b.element_size = sizeof(std::int16_t);
+  b.rows = rows;
+  b.row_bytes = n * sizeof(std::int16_t);
+  b.stride = stride * sizeof(std::int16_t);
+  b.bytes = {reinterpret_cast<std::byte*>(const_cast<std::int16_t*>(p)),
+             (rows - 1) * b.stride + b.row_bytes};
+  b.index = y;
+  return b;
+}
+
 // One output row: peak filter, L/R check and subpixel straight into the
 // result images.
 using detail::StatusCounts;
 
 class FilterSink : public detail::RowSink {
  public:
-  FilterSink(const detail::RowFilter& f, cv::Mat& disparity, cv::Mat& status)
-      : f_(f), disparity_(disparity), status_(status), scratch_(f.scratchBytes()) {}
+  FilterSink(const detail::RowFilter& f, cv::Mat& disparity, cv::Mat& status,
+             const StageProbes& probes, int num_disparities)
+      : f_(f),
+        disparity_(disparity),
+        status_(status),
+        scratch_(f.scratchBytes()),
+        probes_(probes),
+        num_disparities_(num_disparities) {}
   void row(const detail::RowWinners& w) override {
+    if (!probes_.empty()) {
+      const auto nc = static_cast<std::size_t>(f_.nc);
+      probes_(rowBuffer(stereo_stage::kCosts, w.costs, static_cast<std::size_t>(num_disparities_),
+                        nc, static_cast<std::size_t>(w.cost_stride), w.y));
+      probes_(rowBuffer(stereo_stage::kLeftDisparity, w.left_d, 1, nc, nc, w.y));
+    }
     f_.apply(w, disparity_.ptr<std::int16_t>(w.y), status_.ptr<std::uint8_t>(w.y), counts_,
              scratch_.data());
   }
@@ -67,6 +137,8 @@ class FilterSink : public detail::RowSink {
   cv::Mat& status_;
   std::vector<unsigned char> scratch_;
   StatusCounts counts_{};
+  const StageProbes& probes_;
+  int num_disparities_;
 };
 
 class StereoPipelineImpl final : public StereoPipeline {
@@ -74,7 +146,9 @@ class StereoPipelineImpl final : public StereoPipeline {
   explicit StereoPipelineImpl(const StereoParams& p) : params_(p) {}
   const StereoParams& params() const override { return params_; }
   StereoResult run(const cv::Mat& left, const cv::Mat& right,
-                   const std::optional<StereoModels>& models) override;
+                   const std::optional<StereoModels>& models, const StageProbes& probes) override;
+  void forEachKeptBuffer(
+      const std::function<void(std::string_view, std::span<std::byte>)>& f) override;
 
  private:
   std::shared_ptr<const Rectification> rectification(const StereoModels& raw);
@@ -84,6 +158,24 @@ class StereoPipelineImpl final : public StereoPipeline {
   std::deque<std::shared_ptr<const Rectification>> cache_;  // most recent first
   static constexpr std::size_t kCacheEntries = 4;
 };
+
+void StereoPipelineImpl::forEachKeptBuffer(
+    const std::function<void(std::string_view, std::span<std::byte>)>& f) {
+  std::lock_guard<std::mutex> lock(cache_mutex_);
+  f("params", std::as_writable_bytes(std::span(&params_, 1)));
+  auto mat = [&](const std::string& name, const cv::Mat& m) {
+    if (m.empty()) return;
+    FTSIM_CHECK(m.isContinuous(), "remap tables are continuous");
+    f(name, {reinterpret_cast<std::byte*>(m.data), m.total() * m.elemSize()});
+  };
+  for (std::size_t n = 0; n < cache_.size(); ++n) {
+    const std::string at = "rectify/" + std::to_string(n) + "/";
+    mat(at + "left-x", cache_[n]->left.map_x);
+    mat(at + "left-y", cache_[n]->left.map_y);
+    mat(at + "right-x", cache_[n]->right.map_x);
+    mat(at + "right-y", cache_[n]->right.map_y);
+  }
+}
 
 std::shared_ptr<const Rectification> StereoPipelineImpl::rectification(const StereoModels& raw) {
   std::lock_guard<std::mutex> lock(cache_mutex_);
@@ -139,7 +231,8 @@ void checkInputs(const cv::Mat& left, const cv::Mat& right,
 }
 
 StereoResult StereoPipelineImpl::run(const cv::Mat& left_in, const cv::Mat& right_in,
-                                     const std::optional<StereoModels>& models_in) {
+                                     const std::optional<StereoModels>& models_in,
+                                     const StageProbes& probes) {
   const Clock::time_point t_start = Clock::now();
   const StereoParams& p = params_;
   checkInputs(left_in, right_in, models_in);
@@ -181,6 +274,14 @@ StereoResult StereoPipelineImpl::run(const cv::Mat& left_in, const cv::Mat& righ
           "would be negative); swap the models");
   }
   res.host.rectify = secondsSince(t0);
+  // The pipeline reads its own copies from here on: a probe that changes
+  // them must not reach the caller's images (no models, no pyramid: `left`
+  // is still the caller's).
+  if (!probes.empty()) {
+    if (left.data == left_in.data) left = left.clone();
+    if (right.data == right_in.data) right = right.clone();
+  }
+  probePair(probes, stereo_stage::kRectify, left, right);
   res.left = left;
 
   // Disparity range and band.
@@ -216,11 +317,13 @@ StereoResult StereoPipelineImpl::run(const cv::Mat& left_in, const cv::Mat& righ
   };
   const cv::Mat pf_left = prefilter(left);
   const cv::Mat pf_right = prefilter(right);
+  probePair(probes, stereo_stage::kPrefilter, pf_left, pf_right);
   res.work.prefiltered_pixels = 2LL * res.size.area();
   res.host.prefilter = secondsSince(t0);
   t0 = Clock::now();
   const cv::Mat in_left = correlatorInput(pf_left, p.prefilter_cap, simd);
   const cv::Mat in_right = correlatorInput(pf_right, p.prefilter_cap, simd);
+  probePair(probes, stereo_stage::kPreprocess, in_left, in_right);
   res.work.preprocessed_pixels = 2LL * res.size.area();
   res.host.preprocess = secondsSince(t0);
 
@@ -241,7 +344,10 @@ StereoResult StereoPipelineImpl::run(const cv::Mat& left_in, const cv::Mat& righ
   filter.options = {p.peak_filter, p.lr_check, p.lr_tolerance, p.max_cost * p.window * p.window};
   filter.level = simd;
   const int band_rows = band.y_end - band.y_begin;
-  const int stripes = std::clamp(cv::getNumThreads(), 1, std::max(1, band_rows / 32));
+  // With probes one stripe, so that correlate-row fires row by row in order
+  // on this thread.
+  const int stripes =
+      probes.empty() ? std::clamp(cv::getNumThreads(), 1, std::max(1, band_rows / 32)) : 1;
   std::vector<StatusCounts> stripe_counts(stripes, StatusCounts{});
   cv::parallel_for_(
       cv::Range(0, stripes),
@@ -249,7 +355,7 @@ StereoResult StereoPipelineImpl::run(const cv::Mat& left_in, const cv::Mat& righ
         const detail::KernelWorkspace ws(search, band);
         const detail::KernelArgs args = ws.args(in_left, in_right);
         for (int s = range.start; s < range.end; ++s) {
-          FilterSink sink(filter, res.disparity, res.status);
+          FilterSink sink(filter, res.disparity, res.status, probes, search.num_disparities);
           const int y0 =
               band.y_begin + static_cast<int>(static_cast<long>(band_rows) * s / stripes);
           const int y1 =
@@ -266,6 +372,10 @@ StereoResult StereoPipelineImpl::run(const cv::Mat& left_in, const cv::Mat& righ
       static_cast<std::int64_t>(res.size.area()) - static_cast<std::int64_t>(band_rows) * filter.nc;
   res.work.correlations = static_cast<std::int64_t>(band_rows) * filter.nc * search.num_disparities;
   res.host.correlate = secondsSince(t0);
+  if (!probes.empty()) {
+    probes(matBuffer(stereo_stage::kFilter, stereo_stage::kDisparity, res.disparity));
+    probes(matBuffer(stereo_stage::kFilter, stereo_stage::kStatus, res.status));
+  }
 
   // 5. Blob filter.
   t0 = Clock::now();
@@ -279,6 +389,10 @@ StereoResult StereoPipelineImpl::run(const cv::Mat& left_in, const cv::Mat& righ
     res.work.blob_filtered_pixels = res.size.area();
   }
   res.host.blob = secondsSince(t0);
+  if (!probes.empty()) {
+    probes(matBuffer(stereo_stage::kBlobFilter, stereo_stage::kDisparity, res.disparity));
+    probes(matBuffer(stereo_stage::kBlobFilter, stereo_stage::kStatus, res.status));
+  }
 
   // 7. Triangulation.
   t0 = Clock::now();
@@ -289,6 +403,13 @@ StereoResult StereoPipelineImpl::run(const cv::Mat& left_in, const cv::Mat& righ
     res.mask = std::move(t.mask);
     res.points = std::move(t.points);
     res.work.triangulated_points = static_cast<std::int64_t>(res.points.size());
+    if (!probes.empty()) {
+      StageBuffer b = contiguousStageBuffer(stereo_stage::kTriangulate, stereo_stage::kPoints,
+                                            std::span(res.points));
+      b.element = StageElement::kF32;
+      b.element_size = sizeof(float);
+      probes(b);
+    }
   } else {
     res.mask = cv::Mat(res.size, CV_8UC1);
     for (int y = 0; y < res.size.height; ++y) {

@@ -9,7 +9,11 @@
 //
 // Channel is an interface so that fault injectors can wrap a real one
 // (LevelDB's EnvWrapper idea): ChannelWrapper forwards everything, and a
-// subclass overrides send() to corrupt, drop or delay frames in transit.
+// subclass overrides sendEncoded() to corrupt, drop or delay frames in
+// transit (peekHeader() in frame.h tells which message a frame is). Inbound,
+// an InboundTap sees each received frame's raw bytes before any check, so a
+// bit it flips is caught (or missed) by the same checks as one flipped on
+// the wire.
 //
 // Threading: all calls and callbacks happen on the thread running the
 // channel's io_context.
@@ -24,6 +28,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <type_traits>
 
@@ -40,6 +45,18 @@ enum class CloseReason : std::uint8_t {
 };
 
 std::string_view toString(CloseReason r);
+
+/// Which bytes of a received frame an InboundTap is shown.
+enum class InboundPart : std::uint8_t {
+  kHeader,   ///< the 24 header bytes, before they are parsed and checked
+  kPayload,  ///< the payload, before its CRC check
+};
+
+/// Sees and may change the raw bytes of every received frame: first its
+/// header (`header` null), then — if the header passed its checks — its
+/// payload (`header` the parsed header). Called on the channel's thread.
+using InboundTap = std::function<void(InboundPart part, std::span<std::uint8_t> bytes,
+                                      const FrameHeader* header)>;
 
 class Channel {
  public:
@@ -58,6 +75,9 @@ class Channel {
   /// Closes the connection once every queued frame has been written.
   virtual void closeAfterFlush() = 0;
   virtual bool isOpen() const = 0;
+  /// Installs `tap` on the received bytes (replacing any earlier one; an
+  /// empty function removes it). Call before start() to see every frame.
+  virtual void setInboundTap(InboundTap tap) = 0;
 
   /// Encodes and queues one message.
   void send(MessageType type, std::uint64_t job_id, Bytes payload) {
@@ -83,6 +103,7 @@ class ChannelWrapper : public Channel {
   void close() override { inner_->close(); }
   void closeAfterFlush() override { inner_->closeAfterFlush(); }
   bool isOpen() const override { return inner_->isOpen(); }
+  void setInboundTap(InboundTap tap) override { inner_->setInboundTap(std::move(tap)); }
 
  protected:
   Channel& inner() { return *inner_; }
@@ -142,6 +163,7 @@ class SocketChannel : public Channel, public std::enable_shared_from_this<Socket
       close_when_flushed_ = true;
   }
   bool isOpen() const override { return !closed_; }
+  void setInboundTap(InboundTap tap) override { tap_ = std::move(tap); }
 
  private:
   void readHeader() {
@@ -149,6 +171,7 @@ class SocketChannel : public Channel, public std::enable_shared_from_this<Socket
     boost::asio::async_read(socket_, boost::asio::buffer(header_),
                             [self](const boost::system::error_code& ec, std::size_t) {
                               if (ec) return self->ioFailed(ec);
+                              if (self->tap_) self->tap_(InboundPart::kHeader, self->header_, nullptr);
                               const HeaderResult h = parseHeader(self->header_, self->max_payload_);
                               if (h.error)
                                 return self->shutdown(CloseReason::kFrameError, h.error,
@@ -163,6 +186,7 @@ class SocketChannel : public Channel, public std::enable_shared_from_this<Socket
     boost::asio::async_read(socket_, boost::asio::buffer(body_),
                             [self, header](const boost::system::error_code& ec, std::size_t) {
                               if (ec) return self->ioFailed(ec);
+                              if (self->tap_) self->tap_(InboundPart::kPayload, self->body_, &header);
                               if (const auto e = verifyPayload(header, self->body_))
                                 return self->shutdown(CloseReason::kFrameError, e,
                                                       std::string(toString(*e)));
@@ -233,6 +257,7 @@ class SocketChannel : public Channel, public std::enable_shared_from_this<Socket
   bool close_when_flushed_ = false;
   FrameHandler on_frame_;
   CloseHandler on_close_;
+  InboundTap tap_;
 };
 
 template <class Socket>

@@ -14,6 +14,9 @@
 // bytes (verifyPayload). Any error is a FrameError; the receiver drops the
 // connection — it never trusts a length it has not checked against the cap.
 // Socket-free: sessions in coproc/rh_proc do the I/O. Thread-safe functions.
+//
+// Version 2 added kJobStarted, kStateRequest and kStateReport and the job
+// thread's id and start / end instants in every result.
 #pragma once
 
 #include <array>
@@ -29,7 +32,7 @@
 namespace ftsim::coproc {
 
 constexpr std::uint32_t kFrameMagic = 0x4D535446u;  // bytes 'F' 'T' 'S' 'M'
-constexpr std::uint16_t kProtocolVersion = 1;
+constexpr std::uint16_t kProtocolVersion = 2;
 constexpr std::size_t kHeaderSize = 24;
 constexpr std::uint32_t kDefaultMaxPayload = 64u << 20;  // 64 MiB
 
@@ -43,6 +46,13 @@ enum class MessageType : std::uint16_t {
   kResult = 7,        ///< worker → master: the job's result
   kShutdown = 8,      ///< master → worker: exit cleanly
   kReject = 9,        ///< either way: why the sender drops the connection
+  /// worker → master, only when the worker was started with
+  /// --report-job-start (WorkerOptions::report_job_start): the job thread
+  /// began the job (JobStarted). A master that does not expect it drops the
+  /// worker, so it is off by default.
+  kJobStarted = 10,
+  kStateRequest = 11,  ///< → worker: report the persistent state it keeps (no payload)
+  kStateReport = 12,   ///< worker →: the persistent regions (StateReport)
 };
 
 std::string_view toString(MessageType t);
@@ -106,6 +116,11 @@ struct HeaderResult {
 HeaderResult parseHeader(std::span<const std::uint8_t> bytes,
                          std::uint32_t max_payload = kDefaultMaxPayload);
 
+/// The typed header of an encoded frame (what a channel wrapper is given),
+/// without checking its CRC or length against a cap; nullopt when `frame` is
+/// shorter than a header or its magic, version or type is not one of ours.
+std::optional<FrameHeader> peekHeader(std::span<const std::uint8_t> frame);
+
 /// Checks the payload against the header's CRC.
 std::optional<FrameError> verifyPayload(const FrameHeader& header,
                                         std::span<const std::uint8_t> payload);
@@ -152,11 +167,41 @@ enum class JobStatus : std::uint8_t {
   kFailed = 2,    ///< the job ran and reported an error
 };
 
+/// Host facts about one job's execution in a worker (informational: never
+/// digested or voted on; zero when the job did not run in a worker).
+struct JobExecution {
+  std::int64_t tid = 0;       ///< Linux thread id (gettid) of the job thread
+  std::int64_t start_ns = 0;  ///< [ns] CLOCK_MONOTONIC when the job thread began the job
+  std::int64_t end_ns = 0;    ///< [ns] CLOCK_MONOTONIC when it finished
+  bool operator==(const JobExecution&) const = default;
+};
+
 struct ResultMessage {
   std::uint16_t kind = 0;
   JobStatus status = JobStatus::kOk;
   std::string error;  ///< why, when status is not kOk
   Bytes body;
+  JobExecution execution{};  ///< encoded before the body (the body stays the payload's tail)
+};
+
+/// kJobStarted: the job thread and instant; the job id is the frame's.
+struct JobStarted {
+  std::int64_t tid = 0;       ///< Linux thread id (gettid) of the job thread
+  std::int64_t start_ns = 0;  ///< [ns] CLOCK_MONOTONIC
+  bool operator==(const JobStarted&) const = default;
+};
+
+/// One region of state a worker keeps between jobs (persistent_state.h).
+struct StateRegion {
+  std::string name;
+  std::uint64_t size = 0;     ///< [bytes]
+  std::uint64_t digest_low = 0, digest_high = 0;  ///< XXH3-128 of the bytes
+  bool operator==(const StateRegion&) const = default;
+};
+
+struct StateReport {
+  std::vector<StateRegion> regions;
+  bool operator==(const StateReport&) const = default;
 };
 
 struct Reject {
@@ -170,6 +215,8 @@ Bytes encode(const Heartbeat& m);
 Bytes encode(const JobMessage& m);
 Bytes encode(const ResultMessage& m);
 Bytes encode(const Reject& m);
+Bytes encode(const JobStarted& m);
+Bytes encode(const StateReport& m);
 
 /// The payload of a JobMessage / ResultMessage as parts (see MessageParts),
 /// byte-identical to encode(JobMessage) / encode(ResultMessage); the body is
@@ -194,5 +241,7 @@ JobView decodeJobView(std::span<const std::uint8_t> p);
 /// buffer, no second copy of the body).
 ResultMessage decodeResult(Bytes&& p);
 Reject decodeReject(std::span<const std::uint8_t> p);
+JobStarted decodeJobStarted(std::span<const std::uint8_t> p);
+StateReport decodeStateReport(std::span<const std::uint8_t> p);
 
 }  // namespace ftsim::coproc

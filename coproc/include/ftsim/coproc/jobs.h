@@ -3,8 +3,14 @@
 // A job travels as (kind, body bytes); its executor decodes the body, runs
 // the computation and encodes the result. The same executors run inside a
 // worker process and, for the master-only policy, inside the master, so both
-// produce byte-identical results for the same input. Executors are stateless
-// and re-entrant: workers keep nothing between jobs.
+// produce byte-identical results for the same input. Executors are
+// re-entrant and keep nothing between jobs but what persistent_state.h
+// declares (the stereo pipelines per parameter set).
+//
+// Stage probes (ftsim/base/stage_probe.h) given to executeJob reach the
+// stage boundaries of the job's computation: the stereo pipeline's for
+// kStereo (ftsim/vision/stereo.h), gestaltStep's for kGestalt
+// (ftsim/nav/gestalt.h); an echo job has none.
 #pragma once
 
 #include <cstdint>
@@ -12,6 +18,7 @@
 #include <string>
 #include <string_view>
 
+#include "ftsim/base/stage_probe.h"
 #include "ftsim/coproc/codec.h"
 #include "ftsim/coproc/frame.h"
 
@@ -38,6 +45,9 @@ EchoJob decodeEchoJob(std::span<const std::uint8_t> body);
 
 /// Runs one job. Never throws: a body that does not decode or validate gives
 /// status kRejected with the reason; a failure while running gives kFailed.
-ResultMessage executeJob(std::uint16_t kind, std::span<const std::uint8_t> body);
+/// With `probes` the job's stage boundaries are shown to them (see above);
+/// without, the result is the same as without this argument.
+ResultMessage executeJob(std::uint16_t kind, std::span<const std::uint8_t> body,
+                         const StageProbes& probes = StageProbes::none());
 
 }  // namespace ftsim::coproc

@@ -12,7 +12,9 @@
 // no host times. Decoders never trust a length (see codec.h) and throw
 // DecodeError; the executors validate decoded parameters before running.
 //
-// Value types; encode/decode are pure functions.
+// Value types; encode/decode are pure functions. The executors keep the
+// stereo pipeline of each parameter set (persistent_state.h) and are
+// thread-safe.
 #pragma once
 
 #include <Eigen/Core>
@@ -67,8 +69,11 @@ nav::GestaltOutput decodeGestaltResult(std::span<const std::uint8_t> body);
 
 /// The executors (used by executeJob and by the master for its own runs).
 /// They throw DecodeError for a malformed body and ftsim::InputError /
-/// ConfigError for one that decodes but is not a valid job.
-Bytes runStereoJob(std::span<const std::uint8_t> body);
-Bytes runGestaltJob(std::span<const std::uint8_t> body);
+/// ConfigError for one that decodes but is not a valid job. `probes` see the
+/// stage boundaries of the stereo pipeline / of gestaltStep.
+Bytes runStereoJob(std::span<const std::uint8_t> body,
+                   const StageProbes& probes = StageProbes::none());
+Bytes runGestaltJob(std::span<const std::uint8_t> body,
+                    const StageProbes& probes = StageProbes::none());
 
 }  // namespace ftsim::coproc

@@ -8,6 +8,17 @@
 // one job at a time on a separate job thread (so heartbeats keep flowing
 // while a job runs), and exits cleanly on shutdown or EOF.
 //
+// Every result carries the job thread's Linux tid and the job's start and
+// end instants (CLOCK_MONOTONIC, host time, informational: for a ptrace
+// injector that needs the thread and the instant); with report_job_start
+// the worker also sends kJobStarted when the job thread begins a job. On a
+// kStateRequest it answers kStateReport: the persistent state it keeps
+// between jobs (persistent_state.h), digested on the I/O thread.
+//
+// Seams for fault injection, all empty by default: `probes` reach the stage
+// boundaries of every job; `wrap_channel` wraps each master connection's
+// channel (as the master's pool does with its ChannelWrap).
+//
 // Threading: one I/O thread (Asio) and one job thread inside the process;
 // a job's OpenCV loops use `threads` threads (default 1: the worker stands
 // for one processor, and on a shared host several workers with a thread per
@@ -15,12 +26,21 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 
+#include "ftsim/base/stage_probe.h"
 #include "ftsim/coproc/frame.h"
 
 namespace ftsim::coproc {
+
+class Channel;
+
+/// Wraps a connection's channel (e.g. in a ChannelWrapper subclass) before
+/// the worker uses it.
+using WorkerChannelWrap = std::function<std::shared_ptr<Channel>(std::shared_ptr<Channel>)>;
 
 struct WorkerOptions {
   enum class Mode { kConnectUnix, kListenTcp };
@@ -34,6 +54,11 @@ struct WorkerOptions {
   std::uint32_t max_payload = kDefaultMaxPayload;  ///< [bytes] frame payload cap
   std::uint32_t auth_timeout_ms = 5000;            ///< [ms] for a TCP peer to authenticate
   int threads = 1;  ///< OpenCV threads of a job (one co-processor is one processor); 0 = all cores
+  /// Send kJobStarted when the job thread begins a job. Off by default: a
+  /// master that does not expect the message drops the worker.
+  bool report_job_start = false;
+  StageProbes probes;              ///< called on the job thread in every job; none by default
+  WorkerChannelWrap wrap_channel;  ///< applied to every master connection; none by default
 };
 
 /// Exit codes of a worker.

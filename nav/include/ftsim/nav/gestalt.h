@@ -57,6 +57,28 @@
 // byte-identical `canonicalBytes(output)` on a given host (ISA, compiler and
 // libm; heterogeneous hosts may differ in the last bits of sin/cos/atan2).
 // Re-entrant and thread-safe (no shared state).
+//
+// Stage boundaries (ftsim/base/stage_probe.h): gestaltStep shows these live
+// buffers to its probes, in this order, and continues with whatever the
+// probes leave in them. Stage names are the stageKey()s; all are per cell
+// (row-major, cellCount() entries) except the vote rows (one entry per
+// candidate arc). Names are stable (the gestalt_stage constants).
+//
+//   stage           buffer              element  what
+//   init            moments             f64      the map's CellMoments (10 per cell)
+//                                                after scrolling and timeout
+//   add_to_grid     moments             f64      after adding this step's points
+//                                                and ageing
+//                   idle                u32      [cycles] per cell
+//   traversability  goodness,           u8       the map's verdicts after the
+//                   certainty, unknown           plane fits and hazard tests
+//   path_votes      hazard-goodness,    u8       the vote rows before the arc is
+//                   hazard-certainty,            selected from them
+//                   waypoint-goodness,
+//                   waypoint-certainty,
+//                   merged-goodness,
+//                   merged-certainty,
+//                   vetoed
 #pragma once
 
 #include <Eigen/Core>
@@ -66,6 +88,7 @@
 #include <string_view>
 #include <vector>
 
+#include "ftsim/base/stage_probe.h"
 #include "ftsim/nav/gestalt_params.h"
 #include "ftsim/nav/map_state.h"
 #include "ftsim/vision/pose.h"
@@ -162,6 +185,27 @@ enum class GestaltStage : std::uint8_t {
   kPathVotes,       ///< "Path votes"
 };
 inline constexpr std::size_t kGestaltStageCount = 7;
+/// Stage and buffer names of gestaltStep's boundaries (table above).
+namespace gestalt_stage {
+inline constexpr std::string_view kInit = "init";
+inline constexpr std::string_view kAddToGrid = "add_to_grid";
+inline constexpr std::string_view kTraversability = "traversability";
+inline constexpr std::string_view kPathVotes = "path_votes";
+
+inline constexpr std::string_view kMoments = "moments";
+inline constexpr std::string_view kIdle = "idle";
+inline constexpr std::string_view kGoodness = "goodness";
+inline constexpr std::string_view kCertainty = "certainty";
+inline constexpr std::string_view kUnknown = "unknown";
+inline constexpr std::string_view kHazardGoodness = "hazard-goodness";
+inline constexpr std::string_view kHazardCertainty = "hazard-certainty";
+inline constexpr std::string_view kWaypointGoodness = "waypoint-goodness";
+inline constexpr std::string_view kWaypointCertainty = "waypoint-certainty";
+inline constexpr std::string_view kMergedGoodness = "merged-goodness";
+inline constexpr std::string_view kMergedCertainty = "merged-certainty";
+inline constexpr std::string_view kVetoed = "vetoed";
+}  // namespace gestalt_stage
+
 /// Short key ("init", "xyz_map", …) and the seed's row label.
 std::string_view stageKey(GestaltStage s);
 std::string_view stageLabel(GestaltStage s);
@@ -284,14 +328,18 @@ MapState initMap(const GestaltParams& params, const vision::Pose& estimate);
 ///
 /// Throws ConfigError when the params do not validate, InputError when the
 /// map does not match them or the pose or goal is not finite. Points that are
-/// not finite or fall off the map are dropped and counted.
+/// not finite or fall off the map are dropped and counted. `probes` see the
+/// stage boundaries (table above); with none the step is exactly the step
+/// without this argument.
 GestaltOutput gestaltStep(const GestaltParams& params, const MapState& map,
                           std::span<const Eigen::Vector3f> points_rover_frame,
-                          const vision::Pose& estimate, const Eigen::Vector2d& goal);
+                          const vision::Pose& estimate, const Eigen::Vector2d& goal,
+                          const StageProbes& probes = StageProbes::none());
 /// The same, reusing `map`'s storage for the new state.
 GestaltOutput gestaltStep(const GestaltParams& params, MapState&& map,
                           std::span<const Eigen::Vector3f> points_rover_frame,
-                          const vision::Pose& estimate, const Eigen::Vector2d& goal);
+                          const vision::Pose& estimate, const Eigen::Vector2d& goal,
+                          const StageProbes& probes = StageProbes::none());
 
 /// Canonical little-endian bytes of everything deterministic in `out` (all
 /// but host_ms), for digests and bit-exact comparison.

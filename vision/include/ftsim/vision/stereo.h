@@ -15,20 +15,68 @@
 // inputs and parameters: bit-identical run to run, for any SIMD level and any
 // number of threads (the master digests and votes on it). The pipeline knows
 // nothing of processes, sockets, faults or files.
+//
+// Stage boundaries (ftsim/base/stage_probe.h): run() shows these live
+// buffers to its probes, in this order, and continues with whatever the
+// probes leave in them. Names are stable (the stereo_stage constants).
+//
+//   stage           buffer          element  what
+//   rectify         left, right     u8       the output-level images the
+//                                            prefilter reads (rectified with
+//                                            models; the pyramid output without)
+//   prefilter       left, right     s16      DoG (or x-gradient) response
+//   preprocess      left, right     u8       correlator input, 0 … 2·prefilter-cap;
+//                                            rows padded (stride > row_bytes)
+//   correlate-row   costs           s16      one band row (index = y): num-disparities
+//                                            rows of band-width SAD costs, row d − min
+//                   left-disparity  s16      that row's integer left winners [px]
+//   filter          disparity       s16      whole image after peak, left/right,
+//                                            uniqueness, max-cost and subpixel
+//                                            [px × kDisparityScale]
+//                   status          u8       DisparityStatus per pixel
+//   blob-filter     disparity,      s16, u8  after the blob filter (fires also when
+//                   status                   the filter is off)
+//   triangulate     points          f32      x, y, z per point [m] (with models only)
+//
+// correlate-row fires once per band row in increasing y; with probes the
+// correlator runs in one stripe so that order holds (results are the same
+// for any number of stripes).
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <optional>
+#include <span>
 #include <string_view>
 #include <vector>
 
+#include "ftsim/base/stage_probe.h"
 #include "ftsim/vision/rectify.h"
 #include "ftsim/vision/stereo_params.h"
 
 namespace ftsim::vision {
+
+/// Stage and buffer names of the pipeline's boundaries (table above).
+namespace stereo_stage {
+inline constexpr std::string_view kRectify = "rectify";
+inline constexpr std::string_view kPrefilter = "prefilter";
+inline constexpr std::string_view kPreprocess = "preprocess";
+inline constexpr std::string_view kCorrelateRow = "correlate-row";
+inline constexpr std::string_view kFilter = "filter";
+inline constexpr std::string_view kBlobFilter = "blob-filter";
+inline constexpr std::string_view kTriangulate = "triangulate";
+
+inline constexpr std::string_view kLeft = "left";
+inline constexpr std::string_view kRight = "right";
+inline constexpr std::string_view kCosts = "costs";
+inline constexpr std::string_view kLeftDisparity = "left-disparity";
+inline constexpr std::string_view kDisparity = "disparity";
+inline constexpr std::string_view kStatus = "status";
+inline constexpr std::string_view kPoints = "points";
+}  // namespace stereo_stage
 
 /// Fixed-point disparity (CV_16S): value = disparity [px] × kDisparityScale.
 inline constexpr int kDisparityFracBits = 4;
@@ -171,8 +219,20 @@ class StereoPipeline {
   /// points are made. Throws ftsim::InputError for bad input (empty images,
   /// size or type mismatch, a disparity range or window the image cannot hold,
   /// models of another image size, a depth range without models, …).
+  /// `probes` see the stage boundaries (table above); with none the run is
+  /// exactly the run without this argument.
   virtual StereoResult run(const cv::Mat& left, const cv::Mat& right,
-                           const std::optional<StereoModels>& models = std::nullopt) = 0;
+                           const std::optional<StereoModels>& models = std::nullopt,
+                           const StageProbes& probes = StageProbes::none()) = 0;
+
+  /// Calls `f(name, bytes)` for every buffer the pipeline keeps from one
+  /// run() to the next and reads again — its parameters ("params", padding
+  /// included) and each cached rectification map ("rectify/<n>/left-x",
+  /// "…/left-y", "…/right-x", "…/right-y", n = 0 the most recent) — while
+  /// holding the cache lock. The bytes are live (later runs use them) and
+  /// valid only during the call.
+  virtual void forEachKeptBuffer(
+      const std::function<void(std::string_view name, std::span<std::byte> bytes)>& f) = 0;
 };
 
 }  // namespace ftsim::vision
