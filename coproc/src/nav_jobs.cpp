@@ -392,8 +392,8 @@ Bytes runStereoJob(std::span<const std::uint8_t> body, const StageProbes& probes
 
 Bytes runGestaltJob(std::span<const std::uint8_t> body, const StageProbes& probes) {
   GestaltJob job = decodeGestaltJob(body);
-  const nav::GestaltOutput out = nav::gestaltStep(job.params, std::move(job.map), job.points,
-                                                  job.estimate, job.goal, probes);
+  const nav::GestaltOutput out =
+      nav::gestaltStep(job.params, std::move(job.map), job.points, job.estimate, job.goal, probes);
   return encodeGestaltResult(out);
 }
 

@@ -18,8 +18,8 @@ void PersistentState::forEach(const Visitor& f) const {
 StateReport PersistentState::report() const {
   StateReport r;
   forEach([&](std::string_view name, std::span<std::byte> bytes) {
-    const voter::Digest d = voter::digest(
-        {reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()});
+    const voter::Digest d =
+        voter::digest({reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()});
     r.regions.push_back({std::string(name), bytes.size(), d.low, d.high});
   });
   return r;

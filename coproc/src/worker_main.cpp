@@ -66,10 +66,10 @@ int main(int argc, char** argv) {
       "once", po::bool_switch(), "with --listen: exit after the first master leaves")(
       "report-job-start", po::bool_switch(),
       "send a job-started message (job thread id, start instant) when a job begins; only for "
-      "masters that expect it (default: off)")(
-      "log-level", po::value<std::string>()->default_value("info"),
-      "trace, debug, info, warn, error or off (stderr)")("help,h", po::bool_switch(),
-                                                         "show this help");
+      "masters that expect it (default: off)")("log-level",
+                                               po::value<std::string>()->default_value("info"),
+                                               "trace, debug, info, warn, error or off (stderr)")(
+      "help,h", po::bool_switch(), "show this help");
   po::variables_map vm;
   try {
     po::store(po::parse_command_line(argc, argv, desc), vm);

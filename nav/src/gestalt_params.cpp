@@ -104,8 +104,8 @@ ParamCheck GestaltParams::validate() const {
   const int patch_y = 2 * patchRadiusY() + 1;
   if (patch_x > xelts() || patch_y > yelts())
     return ParamError{"rover-width", paramText(rover_width),
-                      "a rover whose patch (patch-extent) fits in the grid (" + std::to_string(xelts()) + " x " +
-                          std::to_string(yelts()) + " cells)"};
+                      "a rover whose patch (patch-extent) fits in the grid (" +
+                          std::to_string(xelts()) + " x " + std::to_string(yelts()) + " cells)"};
 
   // Planning distances. (Messages are built only on failure: validate()
   // runs on every gestaltStep.)

@@ -3,9 +3,12 @@
 // heartbeat answers and job results.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <boost/asio.hpp>
+#include <filesystem>
 #include <thread>
 
+#include "coproc_test_jobs.h"
 #include "ftsim/base/file_io.h"
 #include "ftsim/coproc/frame.h"
 #include "ftsim/coproc/jobs.h"
@@ -23,7 +26,16 @@ class TcpWorker : public ::testing::Test {
  protected:
   void SetUp() override {
     worker_ = std::make_unique<test::ListeningWorker>(FTSIM_BINARY_DIR "/bin/ftsim-coproc",
-                                                      "pentium3-500", "s3cret-token");
+                                                      "pentium3-500", "s3cret-token", extraArgs());
+  }
+  virtual std::vector<std::string> extraArgs() const { return {}; }
+
+  // Connects, authenticates and returns once the hello arrived.
+  void connect(tcp::socket& s) {
+    s.connect({asio::ip::make_address("127.0.0.1"), worker_->port()});
+    asio::write(s,
+                asio::buffer(encodeFrame({MessageType::kAuth, 0, encode(Auth{"s3cret-token"})})));
+    ASSERT_TRUE(readUntil(s, MessageType::kHello));
   }
 
   // Sends one frame and reads frames until one of `want` arrives (or EOF).
@@ -34,8 +46,10 @@ class TcpWorker : public ::testing::Test {
   std::optional<Frame> readUntil(tcp::socket& s, MessageType want) {
     for (;;) {
       StreamResult r = takeFrames(buf_);
-      for (auto& fr : r.frames)
+      for (auto& fr : r.frames) {
+        seen_.push_back(fr.type);
         if (fr.type == want) return fr;
+      }
       std::uint8_t chunk[4096];
       boost::system::error_code ec;
       const std::size_t n = s.read_some(asio::buffer(chunk), ec);
@@ -46,6 +60,7 @@ class TcpWorker : public ::testing::Test {
 
   std::unique_ptr<test::ListeningWorker> worker_;
   Bytes buf_;
+  std::vector<MessageType> seen_;  ///< every frame type read, in order
   asio::io_context io_;
 };
 
@@ -94,6 +109,72 @@ TEST_F(TcpWorker, MasterWithTheTokenGetsHelloHeartbeatsAndResults) {
   ASSERT_TRUE(res);
   EXPECT_EQ(res->job_id, 5u);
   EXPECT_EQ(decodeResult(res->payload).body, payload);
+}
+
+TEST_F(TcpWorker, ResultsCarryTheJobThreadAndInstantsButNoJobStartedByDefault) {
+  tcp::socket s(io_);
+  connect(s);
+  const auto res =
+      exchange(s, {MessageType::kJob, 6, encode(JobMessage{1, encodeEchoJob({20, {1}})})},
+               MessageType::kResult);
+  ASSERT_TRUE(res);
+  // No job-started came before the result (a master that does not expect
+  // one drops the worker).
+  EXPECT_EQ(seen_.back(), MessageType::kResult);
+  EXPECT_EQ(std::count(seen_.begin(), seen_.end(), MessageType::kJobStarted), 0);
+  const ResultMessage r = decodeResult(res->payload);
+  EXPECT_GT(r.execution.tid, 0);
+  EXPECT_NE(r.execution.tid, worker_->pid());  // the job thread, not the I/O thread
+  EXPECT_GE(r.execution.end_ns - r.execution.start_ns, 20'000'000);
+}
+
+TEST_F(TcpWorker, ReportsItsPersistentStateOnRequest) {
+  tcp::socket s(io_);
+  connect(s);
+  const auto empty = exchange(s, {MessageType::kStateRequest, 0, {}}, MessageType::kStateReport);
+  ASSERT_TRUE(empty);
+  EXPECT_TRUE(decodeStateReport(empty->payload).regions.empty());  // no stereo job yet
+  const auto res =
+      exchange(s, {MessageType::kJob, 7, encode(JobMessage{2, encode(test::stereoJob(true))})},
+               MessageType::kResult);
+  ASSERT_TRUE(res);
+  ASSERT_EQ(decodeResult(res->payload).status, JobStatus::kOk);
+  const auto full = exchange(s, {MessageType::kStateRequest, 0, {}}, MessageType::kStateReport);
+  ASSERT_TRUE(full);
+  const StateReport report = decodeStateReport(full->payload);
+  ASSERT_EQ(report.regions.size(), 5u);
+  EXPECT_EQ(report.regions[0].name, "stereo-pipeline/0/params");
+  EXPECT_EQ(report.regions[4].name, "stereo-pipeline/0/rectify/0/right-y");
+  EXPECT_EQ(report.regions[4].size, 160u * 96u * sizeof(float));
+}
+
+class TcpWorkerReportingStarts : public TcpWorker {
+ protected:
+  std::vector<std::string> extraArgs() const override { return {"--report-job-start"}; }
+};
+
+TEST_F(TcpWorkerReportingStarts, SaysWhichThreadRunsTheJobAndWhen) {
+  tcp::socket s(io_);
+  connect(s);
+  asio::write(s, asio::buffer(encodeFrame(
+                     {MessageType::kJob, 8, encode(JobMessage{1, encodeEchoJob({300, {4, 2}})})})));
+  const auto started = readUntil(s, MessageType::kJobStarted);
+  ASSERT_TRUE(started);
+  EXPECT_EQ(started->job_id, 8u);
+  const JobStarted js = decodeJobStarted(started->payload);
+  // A thread of the worker process other than its main thread, alive while
+  // the job holds.
+  EXPECT_NE(js.tid, worker_->pid());
+  EXPECT_TRUE(std::filesystem::exists("/proc/" + std::to_string(worker_->pid()) + "/task/" +
+                                      std::to_string(js.tid)));
+  const auto res = readUntil(s, MessageType::kResult);
+  ASSERT_TRUE(res);
+  const ResultMessage r = decodeResult(res->payload);
+  EXPECT_EQ(r.execution.tid, js.tid);
+  EXPECT_EQ(r.execution.start_ns, js.start_ns);
+  EXPECT_LE(r.execution.start_ns, r.execution.end_ns);
+  EXPECT_GE(r.execution.end_ns - r.execution.start_ns, 300'000'000);
+  EXPECT_EQ(r.body, (Bytes{4, 2}));
 }
 
 TEST_F(TcpWorker, BadFrameDropsTheConnection) {

@@ -9,6 +9,7 @@ ftsim_test(test_vision_stereo
   SOURCES
     test_stereo_correlator.cpp
     test_stereo_pipeline.cpp
+    test_stereo_probes.cpp
   DEPS ftsim::vision opencv_imgproc opencv_imgcodecs)
 
 # The `ftsim stereo` command (ftsim::rh_proc) on real data; runs build/bin/ftsim

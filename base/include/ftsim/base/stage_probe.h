@@ -73,9 +73,9 @@ constexpr StageElement stageElementOf() {
 
 /// A contiguous buffer of trivially copyable elements as one row.
 template <class T>
-requires std::is_trivially_copyable_v<T>
-StageBuffer contiguousStageBuffer(std::string_view stage, std::string_view buffer,
-                                  std::span<T> elements) {
+requires std::is_trivially_copyable_v<T> StageBuffer contiguousStageBuffer(std::string_view stage,
+                                                                           std::string_view buffer,
+                                                                           std::span<T> elements) {
   StageBuffer b;
   b.stage = stage;
   b.buffer = buffer;

@@ -55,8 +55,8 @@ enum class InboundPart : std::uint8_t {
 /// Sees and may change the raw bytes of every received frame: first its
 /// header (`header` null), then — if the header passed its checks — its
 /// payload (`header` the parsed header). Called on the channel's thread.
-using InboundTap = std::function<void(InboundPart part, std::span<std::uint8_t> bytes,
-                                      const FrameHeader* header)>;
+using InboundTap =
+    std::function<void(InboundPart part, std::span<std::uint8_t> bytes, const FrameHeader* header)>;
 
 class Channel {
  public:
@@ -171,7 +171,8 @@ class SocketChannel : public Channel, public std::enable_shared_from_this<Socket
     boost::asio::async_read(socket_, boost::asio::buffer(header_),
                             [self](const boost::system::error_code& ec, std::size_t) {
                               if (ec) return self->ioFailed(ec);
-                              if (self->tap_) self->tap_(InboundPart::kHeader, self->header_, nullptr);
+                              if (self->tap_)
+                                self->tap_(InboundPart::kHeader, self->header_, nullptr);
                               const HeaderResult h = parseHeader(self->header_, self->max_payload_);
                               if (h.error)
                                 return self->shutdown(CloseReason::kFrameError, h.error,
@@ -186,7 +187,8 @@ class SocketChannel : public Channel, public std::enable_shared_from_this<Socket
     boost::asio::async_read(socket_, boost::asio::buffer(body_),
                             [self, header](const boost::system::error_code& ec, std::size_t) {
                               if (ec) return self->ioFailed(ec);
-                              if (self->tap_) self->tap_(InboundPart::kPayload, self->body_, &header);
+                              if (self->tap_)
+                                self->tap_(InboundPart::kPayload, self->body_, &header);
                               if (const auto e = verifyPayload(header, self->body_))
                                 return self->shutdown(CloseReason::kFrameError, e,
                                                       std::string(toString(*e)));

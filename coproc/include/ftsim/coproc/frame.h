@@ -194,7 +194,7 @@ struct JobStarted {
 /// One region of state a worker keeps between jobs (persistent_state.h).
 struct StateRegion {
   std::string name;
-  std::uint64_t size = 0;     ///< [bytes]
+  std::uint64_t size = 0;                         ///< [bytes]
   std::uint64_t digest_low = 0, digest_high = 0;  ///< XXH3-128 of the bytes
   bool operator==(const StateRegion&) const = default;
 };
