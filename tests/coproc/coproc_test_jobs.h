@@ -5,7 +5,10 @@
 
 #include "ftsim/coproc/nav_jobs.h"
 
-namespace ftsim::coproc::test {
+namespace ftsim::test {
+
+using coproc::GestaltJob;
+using coproc::StereoJob;
 
 /// A random-texture pair with the right image shifted by 8 px, and a CAHV
 /// pair 20 cm apart looking along rover +x; with `rectify` the right focal
@@ -46,4 +49,4 @@ inline GestaltJob gestaltJob() {
   return j;
 }
 
-}  // namespace ftsim::coproc::test
+}  // namespace ftsim::test
