@@ -42,7 +42,7 @@ TEST(GestaltProbes, EmptyOrReadOnlyProbesLeaveTheResultBitIdentical) {
   EXPECT_EQ(canonicalBytes(stepWith(StageProbes{})), golden);
   int calls = 0;
   EXPECT_EQ(canonicalBytes(stepWith(StageProbes([&](const StageBuffer&) { ++calls; }))), golden);
-  EXPECT_EQ(calls, 14);
+  EXPECT_EQ(calls, 13);  // the boundaries of the table in gestalt.h
 }
 
 TEST(GestaltProbes, ProbeSeesEveryStageInOrderWithTheBufferSizes) {
