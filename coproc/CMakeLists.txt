@@ -8,6 +8,7 @@ ftsim_library(coproc
     src/jobs.cpp
     src/job_kinds.cpp
     src/nav_jobs.cpp
+    src/persistent_state.cpp
     src/worker.cpp
   PUBLIC_DEPS ftsim::base ftsim::timing ftsim::vision ftsim::nav ftsim::voter Boost::headers Threads::Threads
   PRIVATE_DEPS spdlog::spdlog)

@@ -6,7 +6,7 @@
 
 #include "ftsim/coproc/job_kinds.h"
 #include "ftsim/coproc/nav_jobs.h"
-#include "nav_job_fixtures.h"
+#include "coproc_test_jobs.h"
 
 namespace ftsim::coproc {
 namespace {

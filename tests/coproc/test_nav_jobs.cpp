@@ -4,16 +4,15 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "coproc_test_jobs.h"
 #include "ftsim/coproc/jobs.h"
 #include "ftsim/coproc/nav_jobs.h"
-#include "nav_job_fixtures.h"
 
 namespace ftsim::coproc {
 namespace {
 
 using test::gestaltJob;
 using test::stereoJob;
-
 using ::testing::HasSubstr;
 
 TEST(StereoJob, EncodingRoundTrips) {
