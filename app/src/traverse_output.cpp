@@ -300,6 +300,9 @@ std::string summaryJson(const world::ScenarioParams& s, const TraverseSummary& s
 std::string cycleJson(const CycleRecord& r) {
   JsonLine j;
   j.add("cycle", r.cycle)
+      .add("mission_start_s", r.start.seconds())
+      .add("mission_end_s", r.end.seconds())
+      .add("master_state_digest", r.state_digest.hex())
       .add("true_x", r.true_before.x)
       .add("true_y", r.true_before.y)
       .add("true_yaw", r.true_before.yaw)
@@ -343,7 +346,8 @@ std::string cycleJson(const CycleRecord& r) {
 
 std::string cycleCsvHeader() {
   std::string h =
-      "cycle,true_x,true_y,true_yaw,est_x,est_y,est_yaw,true_x_after,true_y_after,true_yaw_after,"
+      "cycle,mission_start_s,mission_end_s,master_state_digest,true_x,true_y,true_yaw,est_x,est_y,"
+      "est_yaw,true_x_after,true_y_after,true_yaw_after,"
       "est_x_after,"
       "est_y_after,est_yaw_after,chosen_arc,command,curvature,length,turn,rear_imaged,safe,hazards,"
       "distance_to_goal,"
@@ -357,16 +361,16 @@ std::string cycleCsvHeader() {
 }
 
 std::string cycleCsvRow(const CycleRecord& r) {
-  std::string s =
-      fmt("%d,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%u,%s,%.6f,%.6f,%.6f,%d,%"
-          "d,%s,%.6f,%.6f,%.6f,%zu,%zu,%zu,%zu",
-          r.cycle, r.true_before.x, r.true_before.y, r.true_before.yaw, r.estimate_before.x,
-          r.estimate_before.y, r.estimate_before.yaw, r.true_after.x, r.true_after.y,
-          r.true_after.yaw, r.estimate_after.x, r.estimate_after.y, r.estimate_after.yaw, r.chosen,
-          kindKey(r.command.kind).c_str(), r.command.curvature, r.command.length, r.command.turn,
-          r.rear_imaged ? 1 : 0, r.safe ? 1 : 0, world::hazardText(r.hazards).c_str(),
-          r.distance_to_goal, r.path_length, r.odometry_error, r.stereo_points,
-          r.points_self_masked, r.points_out_of_range, r.gestalt_points);
+  std::string s = fmt(
+      "%d,%.9f,%.9f,%s,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%u,%s,%.6f,"
+      "%.6f,%.6f,%d,%d,%s,%.6f,%.6f,%.6f,%zu,%zu,%zu,%zu",
+      r.cycle, r.start.seconds(), r.end.seconds(), r.state_digest.hex().c_str(), r.true_before.x,
+      r.true_before.y, r.true_before.yaw, r.estimate_before.x, r.estimate_before.y,
+      r.estimate_before.yaw, r.true_after.x, r.true_after.y, r.true_after.yaw, r.estimate_after.x,
+      r.estimate_after.y, r.estimate_after.yaw, r.chosen, kindKey(r.command.kind).c_str(),
+      r.command.curvature, r.command.length, r.command.turn, r.rear_imaged ? 1 : 0, r.safe ? 1 : 0,
+      world::hazardText(r.hazards).c_str(), r.distance_to_goal, r.path_length, r.odometry_error,
+      r.stereo_points, r.points_self_masked, r.points_out_of_range, r.gestalt_points);
   forEachStereo(r.stereo_work,
                 [&](const std::string&, std::int64_t n) { s += "," + std::to_string(n); });
   forEachGestalt(r.gestalt_work,

@@ -125,9 +125,9 @@ bool gestaltTolerant(const Bytes& a, const Bytes& b, const ToleranceParams& t) {
 }
 
 constexpr JobKindInfo kKinds[] = {
-    {JobKind::kEcho, "echo", false, noWork, nullptr},
-    {JobKind::kStereo, "stereo", true, stereoWork, stereoTolerant},
-    {JobKind::kGestalt, "gestalt", true, gestaltWork, gestaltTolerant},
+    {JobKind::kEcho, "echo", false, runEchoJob, noWork, nullptr},
+    {JobKind::kStereo, "stereo", true, runStereoJob, stereoWork, stereoTolerant},
+    {JobKind::kGestalt, "gestalt", true, runGestaltJob, gestaltWork, gestaltTolerant},
 };
 
 }  // namespace

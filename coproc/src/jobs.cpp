@@ -4,20 +4,14 @@
 #include <thread>
 
 #include "ftsim/base/errors.h"
+#include "ftsim/coproc/job_kinds.h"
 #include "ftsim/coproc/nav_jobs.h"
 
 namespace ftsim::coproc {
 
 std::string_view toString(JobKind k) {
-  switch (k) {
-    case JobKind::kEcho:
-      return "echo";
-    case JobKind::kStereo:
-      return "stereo";
-    case JobKind::kGestalt:
-      return "gestalt";
-  }
-  return "?";
+  const JobKindInfo* info = findJobKind(static_cast<std::uint16_t>(k));
+  return info ? info->name : "?";
 }
 
 Bytes encodeEchoJob(const EchoJob& job) {
@@ -36,29 +30,18 @@ EchoJob decodeEchoJob(std::span<const std::uint8_t> body) {
   return j;
 }
 
-namespace {
-
-ResultMessage runEcho(std::span<const std::uint8_t> body) {
+Bytes runEchoJob(std::span<const std::uint8_t> body, const StageProbes&) {
   EchoJob job = decodeEchoJob(body);
   if (job.hold_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(job.hold_ms));
-  return {static_cast<std::uint16_t>(JobKind::kEcho), JobStatus::kOk, "", std::move(job.payload)};
+  return std::move(job.payload);
 }
-
-}  // namespace
 
 ResultMessage executeJob(std::uint16_t kind, std::span<const std::uint8_t> body,
                          const StageProbes& probes) {
   try {
-    switch (static_cast<JobKind>(kind)) {
-      case JobKind::kEcho:
-        return runEcho(body);
-      case JobKind::kStereo:
-        return {kind, JobStatus::kOk, "", runStereoJob(body, probes)};
-      case JobKind::kGestalt:
-        return {kind, JobStatus::kOk, "", runGestaltJob(body, probes)};
-      default:
-        return {kind, JobStatus::kRejected, "unknown job kind " + std::to_string(kind), {}};
-    }
+    const JobKindInfo* info = findJobKind(kind);
+    if (!info) return {kind, JobStatus::kRejected, "unknown job kind " + std::to_string(kind), {}};
+    return {kind, JobStatus::kOk, "", info->run(body, probes)};
   } catch (const DecodeError& e) {
     return {kind, JobStatus::kRejected, std::string("malformed job: ") + e.what(), {}};
   } catch (const InputError& e) {

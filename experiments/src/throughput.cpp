@@ -298,15 +298,6 @@ std::vector<ArchitectureResult> runThroughput(const ThroughputParams& params,
   return results;
 }
 
-namespace {
-std::string hex(const voter::Digest& d) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%016llx%016llx", static_cast<unsigned long long>(d.high),
-                static_cast<unsigned long long>(d.low));
-  return buf;
-}
-}  // namespace
-
 std::string modelledRecordText(const std::vector<CycleRecord>& records) {
   std::string out;
   char buf[512];
@@ -317,7 +308,7 @@ std::string modelledRecordText(const std::vector<CycleRecord>& records) {
                   r.cycle, static_cast<long long>(r.start.nanoseconds()),
                   static_cast<long long>(r.end.nanoseconds()),
                   static_cast<long long>(r.drive.nanoseconds()), r.chosen, r.safe ? 1 : 0,
-                  r.rear_imaged ? 1 : 0, hex(r.state_digest).c_str(), r.true_after.x,
+                  r.rear_imaged ? 1 : 0, r.state_digest.hex().c_str(), r.true_after.x,
                   r.true_after.y, r.true_after.yaw, r.estimate_after.x, r.estimate_after.y,
                   r.estimate_after.yaw, r.stereo_points, r.gestalt_points);
     out += buf;
@@ -334,7 +325,7 @@ std::string modelledRecordText(const std::vector<CycleRecord>& records) {
         std::snprintf(buf, sizeof buf, " | slot %d replica %d round %d ok %d %lld-%lld %s", e.slot,
                       e.replica, e.round, e.completed ? 1 : 0,
                       static_cast<long long>(e.start.nanoseconds()),
-                      static_cast<long long>(e.end.nanoseconds()), hex(e.digest).c_str());
+                      static_cast<long long>(e.end.nanoseconds()), e.digest.hex().c_str());
         out += buf;
       }
       out += "\n";

@@ -244,6 +244,35 @@ TEST(Redundancy, SimplexAcceptsACorruptedInputUnchecked) {
   EXPECT_EQ(d.counts[Decision::kUnchecked], 1);
 }
 
+// The other half of the seam: one replica's output corrupted after it ran.
+class CorruptOneOutput : public ReplicaRunnerWrapper {
+ public:
+  CorruptOneOutput(ReplicaRunner& inner, int replica)
+      : ReplicaRunnerWrapper(inner), replica_(replica) {}
+  std::vector<Execution> runOnCoprocessors(JobKind kind,
+                                           std::vector<ReplicaRequest> replicas) override {
+    std::vector<Execution> out = inner_.runOnCoprocessors(kind, std::move(replicas));
+    for (Execution& e : out)
+      if (e.replica == replica_ && e.completed) {
+        e.result.back() ^= 0x80;
+        describeResult(kind, e);  // the digest of what came back
+      }
+    return out;
+  }
+  int replica_;
+};
+
+TEST(Redundancy, TmrOutvotesOneCorruptedOutputWithoutARetry) {
+  EchoRunner echo(3);
+  CorruptOneOutput faulty(echo, 2);
+  const JobDecision d =
+      runRedundant(params(Policy::kTmr), faulty, mission(faulty), JobKind::kEcho, b("job"));
+  EXPECT_EQ(accepted(d), "job");
+  EXPECT_EQ(d.counts[Decision::kOutvoted], 1);
+  EXPECT_EQ(d.counts[Decision::kRetry], 0);
+  EXPECT_EQ(d.executions.size(), 3u);
+}
+
 TEST(Redundancy, RealWorkersAgreeAndSurviveAKill) {
   WorkerPool pool(FTSIM_BINARY_DIR "/bin/ftsim-coproc", {"g4", "g4"});
   pool.start();

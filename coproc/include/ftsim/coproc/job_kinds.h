@@ -1,10 +1,10 @@
 // Job kinds in one place: for every kind the master can hand out, its name,
-// how its result's work is counted for the processor models (modelled time),
+// its executor, how its result's work is counted for the processor models (modelled time),
 // and how two results of it are compared in tolerant mode (heterogeneous
 // co-processors). The executors themselves are jobs.h / nav_jobs.h.
 //
-// Adding a kind: a JobKind value (jobs.h), its executor (executeJob), and one
-// row of the table in job_kinds.cpp.
+// Adding a kind: a JobKind value (jobs.h), its executor, and one row of the
+// table in job_kinds.cpp; executeJob and toString(JobKind) read the table.
 //
 // Pure functions; thread-safe.
 #pragma once
@@ -46,6 +46,9 @@ struct JobKindInfo {
   JobKind kind;
   std::string_view name;  ///< "stereo", as in records and reports
   bool flight = false;    ///< a navigation job (charged, voted); false for protocol jobs
+  /// The executor: decodes the body, runs, encodes the result; throws
+  /// DecodeError / InputError for a bad body (executeJob turns them into a status).
+  Bytes (*run)(std::span<const std::uint8_t> body, const StageProbes& probes) = nullptr;
   /// The work of a result body (decodes it); throws DecodeError on a bad one.
   timing::WorkVector (*work)(const Bytes& result) = nullptr;
   /// Tolerant agreement of two result bodies; nullptr = bit-exact only.

@@ -42,6 +42,8 @@ struct EchoJob {
 
 Bytes encodeEchoJob(const EchoJob& job);
 EchoJob decodeEchoJob(std::span<const std::uint8_t> body);
+/// The echo executor: its payload back, after hold-ms.
+Bytes runEchoJob(std::span<const std::uint8_t> body, const StageProbes& probes);
 
 /// Runs one job. Never throws: a body that does not decode or validate gives
 /// status kRejected with the reason; a failure while running gives kFailed.

@@ -46,8 +46,11 @@ namespace ftsim::rh_proc {
 
 /// How the master supervises its workers.
 struct SupervisionParams {
-  int heartbeat_interval_ms = 250;   ///< [ms] between keyed pings, > 0
-  int heartbeat_misses = 8;          ///< unanswered pings before a worker counts as hung, >= 1
+  int heartbeat_interval_ms = 250;  ///< [ms] between keyed pings, > 0
+  /// Unanswered pings before a worker counts as hung, >= 1. A host-side
+  /// safety net only (5 s by default, as generous as the job deadline's
+  /// floor): modelled hangs are decided by the mission clock's watchdog.
+  int heartbeat_misses = 20;
   double deadline_margin = 10.0;     ///< job deadline = expected host time × this, >= 1
   int min_deadline_ms = 5000;        ///< [ms] floor of a job deadline, > 0
   int spawn_timeout_ms = 15000;      ///< [ms] for a spawned worker to say hello, > 0
