@@ -1,6 +1,8 @@
 #include "ftsim/rh_proc/redundancy.h"
 
+#include <algorithm>
 #include <chrono>
+#include <map>
 
 #include "ftsim/base/check.h"
 #include "ftsim/coproc/job_kinds.h"
@@ -187,6 +189,7 @@ class RedundantJob {
     if (p_.policy == Policy::kMasterOnly) {
       runMaster(false);
     } else {
+      FTSIM_CHECK(runner_.coprocessors() > 0, "a co-processor policy needs co-processors");
       n_ = replicasOf(p_.policy);
       startStage(0, placement(p_.policy, n_, 0, runner_.coprocessors()), {});
     }
@@ -241,29 +244,37 @@ class RedundantJob {
     Resource& proc = m_.coprocessor(e.slot);
     const ProcessorModel& model = *m_.models().coprocessors.at(static_cast<std::size_t>(e.slot));
     const auto kind = static_cast<std::uint16_t>(kind_);
-    const Tick window =
-        Tick::fromSeconds(m_.expected(kind, e.slot).seconds() * costs_.watchdog_margin);
+    // Clamped to a year: a validated margin × budget cannot overflow a Tick.
+    constexpr double kMaxWindowS = 3.2e7;
+    const Tick window = Tick::fromSeconds(
+        std::min(kMaxWindowS, m_.expected(kind, e.slot).seconds() * costs_.watchdog_margin));
     // Losses the pool recovered from (or gave up after): each was noticed —
     // a crash at the next heartbeat, a hang at the deadline — then the
     // worker restarted and the job was sent again.
     Tick held;
     for (std::size_t k = 0; k < e.losses.size(); ++k) {
       held += crashLike(e.losses[k].cause) ? dur(costs_.heartbeat_s) : window;
-      if (e.completed || k + 1 < e.losses.size()) held += dur(costs_.restart_s);
+      if (e.completed || e.rejected || k + 1 < e.losses.size()) held += dur(costs_.restart_s);
     }
     bool arrives = e.completed;
     if (e.completed) {
-      const Tick c = e.work_known ? dur(m_.seconds(model, e.work)) : m_.expected(kind, e.slot);
-      if (c > window) {
+      // In seconds first: a corrupted work count may claim any duration
+      // (a modelled fault is data, never an overflowing Tick).
+      const double c =
+          e.work_known ? m_.seconds(model, e.work) : m_.expected(kind, e.slot).seconds();
+      if (!(c <= window.seconds())) {
         // Finished on the host, but in modelled time the watchdog fired first.
         e.timed_out = true;
         e.completed = false;
         arrives = false;
         ++d_.counts[Decision::kLost];
         held += window;
+        // The watchdog backs off: the next replica of this kind here gets
+        // the claimed duration as its expectation (bounded as above).
+        claimed_[i] = Tick::fromSeconds(std::min(kMaxWindowS, std::max(0.0, c)));
       } else {
-        held += c;
-        m_.observe(kind, e.slot, c);
+        held += dur(c);
+        claimed_[i] = dur(c);
       }
     } else if (e.rejected) {
       held += dur(costs_.heartbeat_s);  // it answered at once, with a failure status
@@ -278,9 +289,12 @@ class RedundantJob {
     auto& busy = stage_busy_[static_cast<std::size_t>(e.slot)];
     busy = busy + held;
     // Keyed pings while it runs: each one answered is counted; the loss of
-    // an unanswered one is what `held` charged above.
-    for (Tick t = begin + dur(costs_.heartbeat_s); t < end && e.heartbeats < 10000;
-         t = t + dur(costs_.heartbeat_s)) {
+    // an unanswered one is what `held` charged above. (At most kMaxPings per
+    // replica: a long hang is one deadline, not millions of events.)
+    constexpr int kMaxPings = 10000;
+    int pings = 0;
+    for (Tick t = begin + dur(costs_.heartbeat_s); t < end && pings < kMaxPings;
+         t = t + dur(costs_.heartbeat_s), ++pings) {
       m_.queue().schedule(
           t, EventPriority::kHeartbeat, [this, i] { ++ex(i).heartbeats; }, "heartbeat");
     }
@@ -302,6 +316,8 @@ class RedundantJob {
   }
 
   void digest(std::size_t i) {
+    // The master digests what reached it (whatever a runner claimed).
+    ex(i).digest = voter::digest(ex(i).result);
     const double ds =
         static_cast<double>(ex(i).bytes_out) * m_.models().master->spec.digest_ns_per_byte * 1e-9;
     d_.time.master_overhead_s += ds;
@@ -312,6 +328,10 @@ class RedundantJob {
 
   void replicaDone(std::size_t i) {
     ex(i).end = m_.now();
+    // The watchdog learns a duration when the replica's outcome reaches the
+    // master, not before.
+    if (const auto it = claimed_.find(i); it != claimed_.end())
+      m_.observe(static_cast<std::uint16_t>(kind_), ex(i).slot, it->second);
     if (--pending_ > 0) return;
     Tick stage;
     for (const Tick b : stage_busy_) stage = timing::max(stage, b);
@@ -418,7 +438,8 @@ class RedundantJob {
   int round_ = 0;
   std::vector<std::size_t> voters_;
   std::size_t pending_ = 0;
-  std::vector<Tick> stage_busy_;  // by slot: processor time in the current stage
+  std::vector<Tick> stage_busy_;         // by slot: processor time in the current stage
+  std::map<std::size_t, Tick> claimed_;  // by execution: the modelled duration it claimed
   bool done_ = false;
 };
 

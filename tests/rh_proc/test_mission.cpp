@@ -176,6 +176,33 @@ TEST_F(MissionClock, AReplicaPastItsModelledDeadlineIsLostEvenIfItAnswered) {
   EXPECT_EQ(d.counts[Decision::kFallback], 1);
 }
 
+// A result whose work counts were corrupted may claim any duration: the
+// watchdog turns it into a lost replica (data), never an overflowing Tick.
+class AbsurdWork : public ReplicaRunnerWrapper {
+ public:
+  using ReplicaRunnerWrapper::ReplicaRunnerWrapper;
+  std::vector<Execution> runOnCoprocessors(JobKind kind,
+                                           std::vector<ReplicaRequest> replicas) override {
+    std::vector<Execution> out = inner_.runOnCoprocessors(kind, std::move(replicas));
+    out.at(1).work.add(Row::kCorrelation, 1e30);
+    return out;
+  }
+};
+
+TEST_F(MissionClock, ACorruptedWorkCountIsALostReplicaNotACrashOfTheSimulator) {
+  missions_.emplace_back(models(2));
+  TimedScript script(2, {'a', 'a'});
+  AbsurdWork runner(script);
+  RedundancyParams rp;
+  rp.policy = Policy::kDmrSpatial;
+  rp.on_lost = Recovery::kFallbackMaster;
+  const JobDecision d = runRedundant(rp, runner, missions_.back(), JobKind::kEcho, Bytes(1, 0));
+  ASSERT_GE(d.executions.size(), 2u);
+  EXPECT_TRUE(d.executions[1].timed_out);
+  EXPECT_EQ(d.counts[Decision::kFallback], 1);
+  ASSERT_TRUE(d.accepted);
+}
+
 TEST_F(MissionClock, RunsOnAcrossJobsAndIsIdenticalAcrossRuns) {
   missions_.emplace_back(models(3));
   Mission& m = missions_.back();

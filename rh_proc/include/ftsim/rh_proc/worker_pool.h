@@ -52,7 +52,7 @@ struct SupervisionParams {
   /// floor): modelled hangs are decided by the mission clock's watchdog.
   int heartbeat_misses = 20;
   double deadline_margin = 10.0;     ///< job deadline = expected host time × this, >= 1
-  int min_deadline_ms = 5000;        ///< [ms] floor of a job deadline, > 0
+  int min_deadline_ms = 10000;       ///< [ms] floor of a job deadline (host safety net), > 0
   int spawn_timeout_ms = 15000;      ///< [ms] for a spawned worker to say hello, > 0
   int max_attempts = 3;              ///< dispatches of one job before it is lost, >= 1
   int max_payload_mib = 64;          ///< [MiB] frame payload cap, in [1, 1024]
