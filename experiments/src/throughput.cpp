@@ -133,6 +133,17 @@ BusParams loadBus(const std::string& dir, const std::string& name) {
   return loadParams<BusParams>(path);
 }
 
+// The token of an architecture's tcp:// workers ("" when all are local).
+std::string tokenOf(const ArchitectureParams& a) {
+  if (std::none_of(a.workers.begin(), a.workers.end(), [](auto& w) { return w != "local"; }))
+    return {};
+  try {
+    return coproc::readTokenFile(a.token_file);
+  } catch (const InputError& e) {
+    throw ConfigError("throughput.architectures." + a.name + ".token-file: " + e.what());
+  }
+}
+
 // The accepted decisions of a traverse, one string per cycle.
 std::vector<std::string> arcsOf(const std::vector<CycleRecord>& records) {
   std::vector<std::string> arcs;
@@ -199,14 +210,7 @@ std::vector<CycleRecord> runArchitecture(
   const world::ScenarioParams scenario = loadParams<world::ScenarioParams>(params.scenario);
   const auto& processors = processorsIn(params.processors_dir);
   const BusParams bus = loadBus(params.buses_dir, a.bus);
-  std::string token;
-  if (std::any_of(a.workers.begin(), a.workers.end(), [](auto& w) { return w != "local"; })) {
-    try {
-      token = coproc::readTokenFile(a.token_file);
-    } catch (const InputError& e) {
-      throw ConfigError("throughput.architectures." + a.name + ".token-file: " + e.what());
-    }
-  }
+  const std::string token = tokenOf(a);
   TraverseParams tp = traverse;
   tp.max_cycles = params.cycles;
   tp.picture_every = 0;
@@ -250,13 +254,7 @@ std::vector<ArchitectureResult> runThroughput(const ThroughputParams& params,
     processorNamed(processors, a.master, a.name + ".master");
     for (const auto& c : a.coprocessors) processorNamed(processors, c, a.name + ".coprocessors");
     loadBus(params.buses_dir, a.bus);
-    if (std::any_of(a.workers.begin(), a.workers.end(), [](auto& w) { return w != "local"; })) {
-      try {
-        coproc::readTokenFile(a.token_file);
-      } catch (const InputError& e) {
-        throw ConfigError("throughput.architectures." + a.name + ".token-file: " + e.what());
-      }
-    }
+    tokenOf(a);
   }
   std::vector<ArchitectureResult> results;
   std::map<std::string, std::vector<std::string>> arcs;
