@@ -256,6 +256,7 @@ class RedundantJob {
       held += crashLike(e.losses[k].cause) ? dur(costs_.heartbeat_s) : window;
       if (e.completed || e.rejected || k + 1 < e.losses.size()) held += dur(costs_.restart_s);
     }
+    const Tick lost_before = held;  // the final attempt starts after these
     bool arrives = e.completed;
     if (e.completed) {
       // In seconds first: a corrupted work count may claim any duration
@@ -285,12 +286,12 @@ class RedundantJob {
     const Tick begin = timing::max(m_.now(), proc.freeAt());
     const Tick end = proc.acquire(m_.now(), held);
     e.start = begin;
-    e.deadline = begin + window;
+    e.deadline = begin + lost_before + window;
     auto& busy = stage_busy_[static_cast<std::size_t>(e.slot)];
     busy = busy + held;
-    // Keyed pings while it runs: each one answered is counted; the loss of
-    // an unanswered one is what `held` charged above. (At most kMaxPings per
-    // replica: a long hang is one deadline, not millions of events.)
+    // Keyed pings while it holds its co-processor, counted as sent; what an
+    // unanswered one costs is what `held` charged above. (At most kMaxPings
+    // per replica: a long hang is one deadline, not millions of events.)
     constexpr int kMaxPings = 10000;
     int pings = 0;
     for (Tick t = begin + dur(costs_.heartbeat_s); t < end && pings < kMaxPings;

@@ -123,9 +123,9 @@ struct Execution {
   // Modelled, filled on the mission clock:
   Tick start;              ///< handed to its processor
   Tick end;                ///< its result reached the master, or its loss was detected
-  Tick deadline;           ///< the watchdog's modelled deadline (co-processors)
+  Tick deadline;           ///< the watchdog's modelled deadline of its last attempt (co-processors)
   bool timed_out = false;  ///< ran to the end on the host but past its modelled deadline
-  int heartbeats = 0;      ///< keyed pings answered while it ran
+  int heartbeats = 0;      ///< keyed pings sent while it held its co-processor
 };
 
 /// Modelled time of one job.
