@@ -12,10 +12,11 @@ ftsim_library(app
     src/cmd_stereo.cpp
     src/cmd_throughput.cpp
     src/cmd_inject.cpp
+    src/cmd_campaign.cpp
     src/report_script.cpp
     src/cmd_traverse.cpp
     src/cmd_world.cpp
-  PUBLIC_DEPS ftsim::experiments ftsim::rh_proc ftsim::timing ftsim::base Boost::program_options
+  PUBLIC_DEPS ftsim::campaign ftsim::experiments ftsim::rh_proc ftsim::timing ftsim::base Boost::program_options
   PRIVATE_DEPS spdlog::spdlog opencv_imgcodecs opencv_imgproc)
 
 # The report scripts (matplotlib) live in reports/ of the source tree.

@@ -132,7 +132,7 @@ std::vector<CommandSpec> allCommands() {
   std::vector<CommandSpec> all;
   for (auto group :
        {cameraCommands(), configCommands(), stereoCommands(), worldCommands(), traverseCommands(),
-        calibrateCommands(), throughputCommands(), injectCommands()})
+        calibrateCommands(), throughputCommands(), injectCommands(), campaignCommands()})
     for (auto& c : group) all.push_back(std::move(c));
   return all;
 }

@@ -29,12 +29,12 @@ std::string inputDigest(const ArchitectureParams& arch, const RunInputs& in) {
   return d.hex();
 }
 
+}  // namespace
+
 std::string faultyWorkerPath(const InjectParams& inject) {
   if (!inject.coproc_fi_path.empty()) return inject.coproc_fi_path;
   return rh_proc::programBesideThis("ftsim-coproc-fi", "FTSIM_COPROC_FI");
 }
-
-}  // namespace
 
 const ArchitectureParams& architectureNamed(const RunInputs& in, const std::string& name) {
   std::string names;
@@ -118,6 +118,11 @@ std::vector<ScheduledExecution> scheduleOf(const GoldenRun& golden) {
 std::vector<DrawnFault> drawForRun(const ArchitectureParams& arch, const RunInputs& in,
                                    const Environment& env, double acceleration,
                                    std::uint64_t seed) {
+  return drawFaults(drawInputFor(arch, in, env, acceleration, seed));
+}
+
+DrawInput drawInputFor(const ArchitectureParams& arch, const RunInputs& in,
+                       const Environment& env, double acceleration, std::uint64_t seed) {
   const GoldenRun& g = goldenRun(arch, in);
   const std::string& dir = in.throughput.processors_dir;
   DrawInput d;
@@ -143,7 +148,7 @@ std::vector<DrawnFault> drawForRun(const ArchitectureParams& arch, const RunInpu
   d.arrivals.acceleration = acceleration;
   d.arrivals.seed = seed;
   d.arrivals.horizon = g.records.empty() ? timing::Tick() : g.records.back().end;
-  return drawFaults(d);
+  return d;
 }
 
 }  // namespace ftsim::experiments

@@ -203,6 +203,11 @@ MissionModels missionModels(const ArchitectureParams& a,
   return m;
 }
 
+MissionModels missionModelsFor(const ArchitectureParams& a, const ThroughputParams& params) {
+  return missionModels(a, processorsIn(params.processors_dir), loadBus(params.buses_dir, a.bus),
+                       params);
+}
+
 std::vector<CycleRecord> runArchitecture(
     const ArchitectureParams& a, const ThroughputParams& params, const world::WorldParams& world,
     const nav::GestaltParams& gestalt, const TraverseParams& traverse,

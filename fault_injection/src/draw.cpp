@@ -381,4 +381,104 @@ std::vector<DrawnFault> drawFaults(const DrawInput& in) {
   return out;
 }
 
+
+namespace {
+
+// Busy spans per device (index 0 = master: the union of every execution's
+// span, a job being in flight; 1 + slot: that slot's executions), in
+// schedule order.
+struct BusySpan {
+  const ScheduledExecution* execution;
+  Tick start, end;
+};
+
+std::vector<std::vector<BusySpan>> busySpans(const DrawInput& in) {
+  std::vector<std::vector<BusySpan>> spans(1 + in.coprocessors.size());
+  std::vector<const ScheduledExecution*> all;
+  for (const ScheduledExecution& e : in.schedule) {
+    if (e.end <= e.start) continue;
+    all.push_back(&e);
+    if (e.slot >= 0) spans[1 + static_cast<std::size_t>(e.slot)].push_back({&e, e.start, e.end});
+  }
+  std::stable_sort(all.begin(), all.end(), [](const auto* a, const auto* b) {
+    return a->start < b->start;
+  });
+  // The master's I/O buffer holds a body from the earliest started job in
+  // flight: the union, each piece credited to that job (as runningAt does).
+  Tick covered;
+  for (const ScheduledExecution* e : all) {
+    const Tick from = timing::max(covered, e->start);
+    if (e->end > from) {
+      spans[0].push_back({e, from, e->end});
+      covered = e->end;
+    }
+  }
+  return spans;
+}
+
+double seconds(const std::vector<BusySpan>& spans) {
+  double s = 0;
+  for (const BusySpan& b : spans) s += (b.end - b.start).seconds();
+  return s;
+}
+
+}  // namespace
+
+std::vector<double> liveExposure(const DrawInput& in) {
+  checkSchedule(in);
+  const std::vector<double> rates = deviceRates(in);
+  const auto spans = busySpans(in);
+  std::vector<double> out(rates.size());
+  for (std::size_t d = 0; d < rates.size(); ++d) out[d] = rates[d] * seconds(spans[d]);
+  return out;
+}
+
+DrawnFault drawLiveFault(const DrawInput& in, std::uint64_t seed,
+                         const std::optional<CategoryArray>& mix) {
+  const std::vector<double> weights = liveExposure(in);
+  double total = 0;
+  for (const double w : weights) total += w;
+  if (!(total > 0))
+    throw InputError("the schedule has no live execution on a device with a non-zero upset rate");
+  const auto spans = busySpans(in);
+  Rng rng(mix64(seed ^ kLandingStream));
+  const std::size_t device = drawIndex(rng, weights);
+  const std::vector<BusySpan>& mine = spans[device];
+  // The instant: uniform over the device's busy time.
+  double at = rng.uniform() * seconds(mine);
+  const BusySpan* span = &mine.back();
+  for (const BusySpan& b : mine) {
+    const double len = (b.end - b.start).seconds();
+    if (at < len) {
+      span = &b;
+      break;
+    }
+    at -= len;
+  }
+  const Tick length = span->end - span->start;
+  const Tick t = span->start + timing::min(Tick::fromSeconds(at), length - Tick::fromNanoseconds(1));
+  const ScheduledExecution& e = *span->execution;
+  DrawnFault d;
+  d.device = static_cast<int>(device);
+  if (device == 0) {
+    d.fault.target = FaultTarget::kMasterInput;
+    d.fault.time = t;
+    d.fault.bit = rng.bits();
+    d.fault.cycle = e.cycle;
+    d.fault.job = e.job;
+    d.fault.job_index = e.job_index;
+    d.why = "master (" + in.master.processor + "): I/O buffer upset holding the body of " +
+            jobText(e);
+  } else {
+    const Susceptibility& part = in.coprocessors[device - 1];
+    const CategoryArray w = mix ? *mix : categoryWeights(part);
+    const auto c = static_cast<HitCategory>(drawIndex(rng, w));
+    d.fault = coprocessorFault(rng, c, part, &e, t);
+    d.why = "slot " + std::to_string(device - 1) + " (" + part.processor +
+            "): " + std::string(detail::enumName(c)) + " upset during " + jobText(e);
+  }
+  FTSIM_CHECK(!validate(d.fault), "a drawn fault is valid");
+  return d;
+}
+
 }  // namespace ftsim::fault_injection

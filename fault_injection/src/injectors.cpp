@@ -125,6 +125,13 @@ void FaultyComputer::beginCycle(int cycle, rh_proc::MasterState& state) {
   }
 }
 
+void FaultyComputer::atJob(int cycle, coproc::JobKind kind, int index, int job) {
+  cycle_ = cycle;
+  jobs_in_cycle_ = job;
+  stereo_jobs_ = kind == coproc::JobKind::kStereo ? index : 0;
+  gestalt_jobs_ = kind == coproc::JobKind::kStereo ? 0 : index;
+}
+
 rh_proc::JobDecision FaultyComputer::run(rh_proc::Mission& mission, coproc::JobKind kind,
                                          const coproc::Bytes& body) {
   const int index = kind == coproc::JobKind::kStereo ? stereo_jobs_++ : gestalt_jobs_++;

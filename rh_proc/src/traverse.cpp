@@ -70,6 +70,27 @@ RedundancyParams masterOnly() {
 }
 }  // namespace
 
+std::string implausible(const coproc::StereoJobResult& r) {
+  for (const Eigen::Vector3f& q : r.points)
+    if (!q.allFinite()) return "a range point is not finite";
+  return {};
+}
+
+std::string implausible(const nav::GestaltOutput& o, const nav::GestaltParams& gestalt,
+                        const nav::MapState& in) {
+  const std::vector<nav::Arc> arcs = nav::candidateArcs(gestalt);
+  if (o.chosen >= arcs.size()) return "the chosen arc is not a candidate";
+  if (!(o.command == nav::commandFor(gestalt, arcs[o.chosen])))
+    return "the drive command is not the chosen arc's";
+  const nav::MapState& m = o.map;
+  if (!m.consistent() || m.xelts != in.xelts || m.yelts != in.yelts || m.xstep != in.xstep ||
+      m.ystep != in.ystep || m.x0 != in.x0 || m.y0 != in.y0)
+    return "the map's geometry changed";
+  // The next step scrolls from this origin (nav::kMaxLatticeCells).
+  if (!m.originInRange()) return "the map's origin lies 2^52 or more cells out";
+  return {};
+}
+
 InProcessComputer::InProcessComputer(std::string master)
     : runner_(std::move(master)), policy_(masterOnly(), runner_) {}
 
@@ -134,24 +155,10 @@ struct Traverse::State {
   }
 
   std::string implausible(const coproc::StereoJobResult& r) const {
-    for (const Eigen::Vector3f& q : r.points)
-      if (!q.allFinite()) return "a range point is not finite";
-    return {};
+    return rh_proc::implausible(r);
   }
-
   std::string implausible(const nav::GestaltOutput& o) const {
-    const std::vector<nav::Arc> arcs = nav::candidateArcs(gestalt);
-    if (o.chosen >= arcs.size()) return "the chosen arc is not a candidate";
-    if (!(o.command == nav::commandFor(gestalt, arcs[o.chosen])))
-      return "the drive command is not the chosen arc's";
-    const nav::MapState& m = o.map;
-    const nav::MapState& in = state.map;
-    if (!m.consistent() || m.xelts != in.xelts || m.yelts != in.yelts || m.xstep != in.xstep ||
-        m.ystep != in.ystep || m.x0 != in.x0 || m.y0 != in.y0)
-      return "the map's geometry changed";
-    // The next step scrolls from this origin (nav::kMaxLatticeCells).
-    if (!m.originInRange()) return "the map's origin lies 2^52 or more cells out";
-    return {};
+    return rh_proc::implausible(o, gestalt, state.map);
   }
 
   std::optional<coproc::StereoJobResult> stereo(const std::string& camera, std::uint64_t frame_no,

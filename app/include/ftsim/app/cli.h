@@ -65,5 +65,6 @@ std::vector<CommandSpec> traverseCommands();
 std::vector<CommandSpec> calibrateCommands();
 std::vector<CommandSpec> throughputCommands();
 std::vector<CommandSpec> injectCommands();
+std::vector<CommandSpec> campaignCommands();
 
 }  // namespace ftsim::app

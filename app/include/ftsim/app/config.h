@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "ftsim/base/params.h"
+#include "ftsim/campaign/campaign.h"
 #include "ftsim/coproc/job_kinds.h"
 #include "ftsim/experiments/fault_run.h"
 #include "ftsim/experiments/throughput.h"
@@ -88,6 +89,7 @@ struct Config {
   ToleranceParams tolerance;
   ThroughputParams throughput;
   InjectParams inject;
+  campaign::CampaignParams campaign;
 
   template <class V>
   void visit(V& v) {
@@ -106,6 +108,8 @@ struct Config {
               "range points and map moments within these epsilons");
     v.section("throughput", throughput, "throughput vs redundancy (ftsim throughput)");
     v.section("inject", inject, "traverses with faults (ftsim inject)");
+    v.section("campaign", campaign,
+              "fault campaigns (ftsim campaign): trials, environment, sizes, extrapolation");
   }
   /// The first violated constraint, with its full key path.
   ParamCheck validate() const;

@@ -88,6 +88,16 @@ std::vector<fault_injection::DrawnFault> drawForRun(const ArchitectureParams& ar
                                                     const fault_injection::Environment& env,
                                                     double acceleration, std::uint64_t seed);
 
+/// What drawForRun draws from: the golden run's schedule of `arch`, its
+/// devices' susceptibility and the master's exposed state.
+fault_injection::DrawInput drawInputFor(const ArchitectureParams& arch, const RunInputs& in,
+                                        const fault_injection::Environment& env,
+                                        double acceleration, std::uint64_t seed);
+
+/// The worker with the fault agent: inject.coproc_fi_path, else
+/// $FTSIM_COPROC_FI, else ftsim-coproc-fi beside this program.
+std::string faultyWorkerPath(const InjectParams& inject);
+
 /// The architecture named `name` in `in.throughput.architectures`; throws
 /// InputError listing the names otherwise.
 const ArchitectureParams& architectureNamed(const RunInputs& in, const std::string& name);

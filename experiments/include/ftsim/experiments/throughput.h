@@ -152,6 +152,10 @@ MissionModels missionModels(const ArchitectureParams& a,
                             const std::map<std::string, ProcessorModel>& processors,
                             const BusParams& bus, const ThroughputParams& params);
 
+/// The same, with the processors and bus loaded from params' directories
+/// (ConfigError for an unknown name).
+MissionModels missionModelsFor(const ArchitectureParams& a, const ThroughputParams& params);
+
 /// Seams a fault-injection run wraps around one architecture's traverse
 /// (every member optional; the defaults leave the run as it is).
 struct ArchitectureSeams {

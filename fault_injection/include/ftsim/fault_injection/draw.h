@@ -55,6 +55,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -122,5 +123,22 @@ std::vector<double> deviceRates(const DrawInput& in);
 /// then device). Throws InputError for bad settings or a schedule entry that
 /// names an unknown slot or an empty/negative span.
 std::vector<DrawnFault> drawFaults(const DrawInput& in);
+
+/// Job-level trials (one fault in one replay of a job) draw a single upset
+/// conditioned on hitting something live: the device with probability
+/// ∝ rate × the time it holds a job in the schedule — a co-processor's
+/// executions; the master's I/O buffer while any job is in flight (its map
+/// and pose are hit in traverse-level trials only) — the instant uniform over
+/// that busy time, then what it hits as drawFaults does. `mix` (when given)
+/// replaces every co-processor's category weights (a chosen target mix); the
+/// master's I/O buffer is its only job-level target either way.
+/// Deterministic from `seed` (arrivals.seed and acceleration are unused).
+DrawnFault drawLiveFault(const DrawInput& in, std::uint64_t seed,
+                         const std::optional<CategoryArray>& mix = std::nullopt);
+
+/// The expected natural upsets that land on live executions over the
+/// schedule, Σ_device rate × busy time, per device (index 0 = master): what a
+/// job-level outcome probability is multiplied by to become a rate.
+std::vector<double> liveExposure(const DrawInput& in);
 
 }  // namespace ftsim::fault_injection

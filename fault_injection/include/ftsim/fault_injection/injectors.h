@@ -103,6 +103,10 @@ class FaultyComputer : public rh_proc::JobComputer {
   /// cycle it is.
   void beginCycle(int cycle, rh_proc::MasterState& state);
 
+  /// For a replay of one job (job-level trials): the next run() is job
+  /// `job` of `cycle`'s jobs, the `index`-th of its kind. Applies nothing.
+  void atJob(int cycle, coproc::JobKind kind, int index, int job);
+
  private:
   rh_proc::JobComputer& inner_;
   FaultyRunner* runner_;

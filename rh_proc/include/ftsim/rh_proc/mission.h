@@ -134,13 +134,19 @@ class Mission {
   /// modelled duration seen there so far, else first-deadline-s.
   Tick expected(std::uint16_t kind, int slot) const;
   void observe(std::uint16_t kind, int slot, Tick duration);
+  /// What the watchdog has learnt, (job kind, slot) → longest duration: a
+  /// replay of one job (job-level fault trials) restores the golden run's
+  /// at that job, so its deadlines are the ones the traverse had.
+  using Expectations = std::map<std::pair<std::uint16_t, int>, Tick>;
+  const Expectations& expectations() const { return expected_; }
+  void restoreExpectations(Expectations e) { expected_ = std::move(e); }
 
  private:
   MissionModels models_;
   EventQueue queue_;
   Resource master_, bus_;
   std::vector<Resource> procs_;
-  std::map<std::pair<std::uint16_t, int>, Tick> expected_;
+  Expectations expected_;
   int cycle_ = 0;
 };
 

@@ -101,6 +101,15 @@ struct TraverseParams {
   ParamCheck validate() const;
 };
 
+/// The master's check of a trusted answer before it acts on it (the answer
+/// may be garbage: a simplex co-processor, or replicas that agree on an
+/// upset input): "" when it is plausible, else why not. A GESTALT answer
+/// must choose a candidate arc, command that arc, and keep the geometry of
+/// `map_in` (the map the master sent) with an origin in range.
+std::string implausible(const coproc::StereoJobResult& r);
+std::string implausible(const nav::GestaltOutput& o, const nav::GestaltParams& gestalt,
+                        const nav::MapState& map_in);
+
 /// Runs one job on the mission clock and says which result to trust (see
 /// redundancy.h).
 class JobComputer {

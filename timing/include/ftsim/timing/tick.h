@@ -48,5 +48,6 @@ class Tick {
 };
 
 constexpr Tick max(Tick a, Tick b) { return a < b ? b : a; }
+constexpr Tick min(Tick a, Tick b) { return a < b ? a : b; }
 
 }  // namespace ftsim::timing

@@ -1,0 +1,298 @@
+#include "ftsim/campaign/job_trials.h"
+
+#include <map>
+#include <optional>
+
+#include "ftsim/base/check.h"
+#include "ftsim/base/errors.h"
+#include "ftsim/coproc/nav_jobs.h"
+#include "ftsim/experiments/simulated_rover.h"
+#include "ftsim/fault_injection/armer.h"
+#include "ftsim/fault_injection/code_injector.h"
+#include "ftsim/fault_injection/injectors.h"
+#include "ftsim/fault_injection/pool_worker_side.h"
+#include "ftsim/rh_proc/traverse.h"
+#include "ftsim/voter/vote.h"
+
+namespace ftsim::campaign {
+
+using coproc::JobKind;
+using experiments::ArchitectureParams;
+using experiments::GoldenRun;
+using experiments::InjectParams;
+using experiments::RunInputs;
+using fault_injection::Fault;
+using fault_injection::FaultTarget;
+using rh_proc::CycleRecord;
+using rh_proc::JobRecord;
+
+namespace {
+
+// Records every job the traverse hands its computer, with the watchdog's
+// expectations at its start.
+class RecordingComputer : public rh_proc::JobComputer {
+ public:
+  RecordingComputer(rh_proc::JobComputer& inner, std::vector<GoldenJob>& out)
+      : inner_(inner), out_(out) {}
+  rh_proc::JobDecision run(rh_proc::Mission& mission, JobKind kind,
+                           const coproc::Bytes& body) override {
+    if (mission.cycle() != cycle_) {
+      cycle_ = mission.cycle();
+      stereo_ = gestalt_ = job_ = 0;
+    }
+    GoldenJob g;
+    g.cycle = cycle_;
+    g.kind = kind;
+    g.index = kind == JobKind::kStereo ? stereo_++ : gestalt_++;
+    g.job = job_++;
+    g.body = std::make_shared<const coproc::Bytes>(body);
+    g.expectations = mission.expectations();
+    out_.push_back(std::move(g));
+    return inner_.run(mission, kind, body);
+  }
+
+ private:
+  rh_proc::JobComputer& inner_;
+  std::vector<GoldenJob>& out_;
+  int cycle_ = -1, stereo_ = 0, gestalt_ = 0, job_ = 0;
+};
+
+// Targets whose upset may stay behind in the worker after its job: the
+// state it keeps, a register (any memory it pointed at), its code.
+bool leavesState(FaultTarget t) {
+  return t == FaultTarget::kPersistent || t == FaultTarget::kRegister;
+}
+
+bool workerSide(const Fault& f) {
+  switch (f.target) {
+    case FaultTarget::kData:
+      return f.place == fault_injection::DataPlace::kStage;
+    case FaultTarget::kRegister:
+    case FaultTarget::kCode:
+    case FaultTarget::kPersistent:
+    case FaultTarget::kFrame:
+    case FaultTarget::kCrash:
+    case FaultTarget::kHang:
+      return true;
+    default:
+      return false;
+  }
+}
+
+}  // namespace
+
+struct JobReplayer::Impl {
+  ArchitectureParams arch;
+  RunInputs in;
+  InjectParams inject;
+  const GoldenRun* golden = nullptr;
+  std::vector<GoldenJob> jobs;
+  rh_proc::MissionModels models;
+  fault_injection::FaultArmer armer;
+  std::unique_ptr<rh_proc::WorkerPool> pool;
+  std::unique_ptr<rh_proc::PoolRunner> pool_runner;
+  std::unique_ptr<rh_proc::MasterRunner> master_runner;
+  std::unique_ptr<fault_injection::PoolWorkerSide> worker_side;
+  std::vector<pid_t> pids;  // of each slot's worker after its warm-up
+  std::map<std::size_t, nav::MapState> input_maps;  // GESTALT jobs' input maps, by job
+  int restarts = 0;
+
+  rh_proc::ReplicaRunner& runner() {
+    if (pool_runner) return *pool_runner;
+    return *master_runner;
+  }
+
+  // A fresh worker runs the golden run's first stereo job, as every worker
+  // of the golden run did before anything else: its caches stand where they
+  // would.
+  void warm(int slot) {
+    for (const GoldenJob& j : jobs)
+      if (j.kind == JobKind::kStereo) {
+        rh_proc::JobRequest r;
+        r.slot = slot;
+        r.kind = j.kind;
+        r.body = rh_proc::JobBody(j.body);
+        r.expected_host = pool_runner->expectedHost(j.kind);
+        pool->run({r});
+        break;
+      }
+    pids[static_cast<std::size_t>(slot)] = pool->pid(slot);
+  }
+
+  const nav::MapState& inputMap(std::size_t job) {
+    auto it = input_maps.find(job);
+    if (it == input_maps.end())
+      it = input_maps.emplace(job, coproc::decodeGestaltJob(*jobs[job].body).map).first;
+    return it->second;
+  }
+
+  // Why the master would refuse the accepted answer ("" = it uses it), as
+  // the traverse checks it.
+  std::string masterRefusal(std::size_t job, const coproc::Bytes& accepted) {
+    try {
+      if (jobs[job].kind == JobKind::kStereo)
+        return rh_proc::implausible(coproc::decodeStereoResult(accepted));
+      return rh_proc::implausible(coproc::decodeGestaltResult(accepted), in.gestalt, inputMap(job));
+    } catch (const coproc::DecodeError& e) {
+      return std::string("does not decode: ") + e.what();
+    } catch (const InputError& e) {
+      return std::string("does not decode: ") + e.what();
+    }
+  }
+
+  // The arc of the cycle of a silent corruption: the traverse to the end
+  // of that cycle with the same fault.
+  bool arcAsGolden(const Fault& f) {
+    RunInputs cut = in;
+    cut.throughput.cycles = f.cycle + 1;
+    const experiments::FaultRunResult r = experiments::runWithFaults(arch, cut, {f}, inject);
+    const auto c = static_cast<std::size_t>(f.cycle);
+    if (c >= r.records.size() || c >= golden->records.size()) return false;
+    const CycleRecord& a = r.records[c];
+    const CycleRecord& b = golden->records[c];
+    return a.chosen == b.chosen && a.command == b.command && a.safe == b.safe;
+  }
+
+  void scrub(const Fault& f, const fault_injection::Injection& injection, JobTrial& out) {
+    if (!pool) return;
+    for (int slot = 0; slot < pool->size(); ++slot) {
+      const bool hit = injection.slot == slot && workerSide(f);
+      if (pool->pid(slot) != pids[static_cast<std::size_t>(slot)]) {
+        // Lost and replaced during the trial (crash, hang, frame, restart
+        // after a mismatch): a fresh worker, to be warmed.
+        warm(slot);
+        out.scrubbed_worker = true;
+      } else if (hit && injection.status == fault_injection::InjectionStatus::kApplied &&
+                 f.target == FaultTarget::kCode) {
+        // The same bit flipped again: the code as it was.
+        const fault_injection::CodeInjection back = fault_injection::injectCodeBit(pool->pid(slot), f);
+        if (back.status != fault_injection::InjectionStatus::kApplied) {
+          pool->restartWorker(slot);
+          ++restarts;
+          warm(slot);
+        }
+        out.scrubbed_worker = true;
+      } else if (hit && leavesState(f.target)) {
+        pool->restartWorker(slot);
+        ++restarts;
+        warm(slot);
+        out.scrubbed_worker = true;
+      }
+    }
+  }
+};
+
+const std::vector<GoldenJob>& goldenJobs(const ArchitectureParams& arch, const RunInputs& in) {
+  static std::map<std::string, std::vector<GoldenJob>> cache;
+  const GoldenRun& golden = experiments::goldenRun(arch, in);
+  if (const auto it = cache.find(golden.digest); it != cache.end()) return it->second;
+  std::vector<GoldenJob> jobs;
+  experiments::ArchitectureSeams seams;
+  std::unique_ptr<RecordingComputer> recorder;
+  seams.computer = [&](rh_proc::JobComputer& real) -> rh_proc::JobComputer& {
+    recorder = std::make_unique<RecordingComputer>(real, jobs);
+    return *recorder;
+  };
+  const std::vector<CycleRecord> again =
+      experiments::runArchitecture(arch, in.throughput, in.world, in.gestalt, in.traverse,
+                                   in.supervision, nullptr, in.tolerance, seams);
+  FTSIM_CHECK(experiments::modelledRecordText(again) ==
+                  experiments::modelledRecordText(golden.records),
+              "a recorded golden traverse equals the golden run");
+  return cache.emplace(golden.digest, std::move(jobs)).first->second;
+}
+
+JobReplayer::JobReplayer(const ArchitectureParams& arch, const RunInputs& in,
+                         const InjectParams& inject)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& s = *impl_;
+  s.arch = arch;
+  s.in = in;
+  s.inject = inject;
+  s.golden = &experiments::goldenRun(arch, in);
+  s.jobs = goldenJobs(arch, in);
+  s.models = experiments::missionModelsFor(arch, in.throughput);
+  if (arch.policy == rh_proc::Policy::kMasterOnly) {
+    s.master_runner = std::make_unique<rh_proc::MasterRunner>(arch.master);
+    return;
+  }
+  s.pool = std::make_unique<rh_proc::WorkerPool>(experiments::faultyWorkerPath(inject),
+                                                 arch.coprocessors, in.supervision,
+                                                 s.armer.channelWrap());
+  s.pool->start();
+  s.pool_runner = std::make_unique<rh_proc::PoolRunner>(*s.pool, arch.master);
+  s.worker_side = std::make_unique<fault_injection::PoolWorkerSide>(*s.pool, s.armer);
+  s.pids.assign(static_cast<std::size_t>(s.pool->size()), 0);
+  for (int slot = 0; slot < s.pool->size(); ++slot) s.warm(slot);
+}
+
+JobReplayer::~JobReplayer() = default;
+
+const ArchitectureParams& JobReplayer::architecture() const { return impl_->arch; }
+const GoldenRun& JobReplayer::golden() const { return *impl_->golden; }
+const std::vector<GoldenJob>& JobReplayer::jobs() const { return impl_->jobs; }
+int JobReplayer::restarts() const { return impl_->restarts; }
+
+JobTrial JobReplayer::run(const Fault& fault) {
+  Impl& s = *impl_;
+  std::size_t at = s.jobs.size();
+  for (std::size_t i = 0; i < s.jobs.size(); ++i)
+    if (s.jobs[i].cycle == fault.cycle && s.jobs[i].kind == fault.job &&
+        s.jobs[i].index == fault.job_index) {
+      at = i;
+      break;
+    }
+  if (at == s.jobs.size() || fault_injection::hitsMasterState(fault.target))
+    throw InputError("fault " + fault_injection::format(fault) + ": the golden run of " +
+                     s.arch.name + " has no such job (expected a job fault on one of its " +
+                     std::to_string(s.jobs.size()) + " jobs)");
+  const GoldenJob& job = s.jobs[at];
+  const CycleRecord& golden_cycle = s.golden->records[static_cast<std::size_t>(job.cycle)];
+  const JobRecord& golden_job = golden_cycle.jobs[static_cast<std::size_t>(job.job)];
+
+  rh_proc::Mission mission(s.models);
+  mission.setCycle(job.cycle);
+  mission.restoreExpectations(job.expectations);
+  fault_injection::FaultPlan plan({fault}, s.inject.edac);
+  fault_injection::FaultyRunner runner(s.runner(), plan, s.worker_side.get());
+  rh_proc::PolicyComputer policy(s.arch.redundancy(), runner, s.in.tolerance);
+  fault_injection::FaultyComputer computer(policy, &runner, plan);
+  computer.atJob(job.cycle, job.kind, job.index, job.job);
+
+  JobRecord jr;
+  jr.kind = job.kind;
+  jr.body_bytes = job.body->size();
+  jr.decision = computer.run(mission, job.kind, *job.body);
+  if (jr.decision.accepted) jr.rejected_by_master = s.masterRefusal(at, *jr.decision.accepted);
+
+  // Judged as a one-cycle, one-job run beside the golden cycle's job.
+  CycleRecord g = golden_cycle, f = golden_cycle;
+  g.jobs = {golden_job};
+  f.jobs = {std::move(jr)};
+  std::vector<fault_injection::Injection> injections = plan.injections();
+  for (auto& i : injections)
+    if (i.record >= 0) i.record = i.job = 0;
+  const std::vector<CycleRecord> gv{std::move(g)}, fv{std::move(f)};
+  fault_injection::RunVerdict v =
+      fault_injection::judge({&gv, s.golden->summary}, {&fv, s.golden->summary}, injections);
+  JobTrial out;
+  out.fault = v.faults.front();
+  if (!v.jobs.empty()) out.job = v.jobs.front();
+  out.job.cycle = job.cycle;
+  out.job.kind = job.kind;
+  const JobRecord& ran = fv.front().jobs.front();
+  const bool accepted = ran.decision.accepted && ran.rejected_by_master.empty();
+  if (!accepted) {
+    out.arc_as_golden = false;
+  } else if (golden_job.decision.accepted &&
+             voter::digest(*ran.decision.accepted) == voter::digest(*golden_job.decision.accepted)) {
+    out.arc_as_golden = true;
+  } else {
+    out.arc_as_golden = s.arcAsGolden(fault);
+  }
+  out.job.arc_as_golden = out.arc_as_golden;
+  s.scrub(fault, plan.injections().front(), out);
+  return out;
+}
+
+}  // namespace ftsim::campaign
