@@ -17,6 +17,8 @@ packages=(
   libhwy-dev
   libxxhash-dev
   libsqlite3-dev
+  # campaigns over several hosts (mpirun … ftsim campaign)
+  libopenmpi-dev openmpi-bin
   # reports/ figures
   python3 python3-matplotlib python3-numpy
 )
