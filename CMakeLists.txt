@@ -28,6 +28,7 @@ find_package(spdlog REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
+find_package(SQLite3 REQUIRED)
 
 # Libraries, lowest first: dependencies point one way (docs/architecture.md) ------------
 add_subdirectory(base)
@@ -40,6 +41,7 @@ add_subdirectory(coproc)
 add_subdirectory(rh_proc)
 add_subdirectory(fault_injection)
 add_subdirectory(experiments)
+add_subdirectory(campaign)
 add_subdirectory(app)
 
 if(FTSIM_BUILD_BENCH)
