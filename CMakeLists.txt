@@ -29,6 +29,7 @@ find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 find_package(SQLite3 REQUIRED)
+find_package(MPI REQUIRED COMPONENTS CXX)
 
 # Libraries, lowest first: dependencies point one way (docs/architecture.md) ------------
 add_subdirectory(base)

@@ -12,6 +12,7 @@
 #include "ftsim/base/errors.h"
 #include "ftsim/base/file_io.h"
 #include "ftsim/base/json.h"
+#include "ftsim/base/param_yaml.h"
 #include "ftsim/campaign/campaign.h"
 #include "ftsim/campaign/store.h"
 #include "ftsim/campaign/summary.h"
@@ -73,7 +74,10 @@ std::string outDirOf(const po::variables_map& vm, const std::string& name) {
 
 int printSummary(const CommandContext& ctx, const Store& store, bool write_files) {
   const Config config = storedConfig(store);
-  const CampaignSummary s = summarise(store, config.campaign, config.throughput.baseline);
+  std::vector<std::string> order = config.campaign.architectures;
+  if (order.empty())
+    for (const auto& a : config.throughput.architectures) order.push_back(a.name);
+  const CampaignSummary s = summarise(store, config.campaign, config.throughput.baseline, order);
   if (ctx.json) {
     for (const JsonLine& j : summaryJson(s)) ctx.out << j << "\n";
   } else {
@@ -139,7 +143,7 @@ int runStatus(const CommandContext& ctx) {
       j.add("record", "progress")
           .add("campaign", row->name)
           .add("architecture", p.architecture)
-          .add("level", detail::enumName(p.level))
+          .add("level", ftsim::detail::enumName(p.level))
           .add("planned", p.planned)
           .add("done", p.done);
       ctx.out << j << "\n";
@@ -163,7 +167,7 @@ int runStatus(const CommandContext& ctx) {
   ctx.out << fmt("%-36s %-9s %9s %9s\n", "architecture", "level", "done", "planned");
   for (const ArchitectureProgress& p : store.progress())
     ctx.out << fmt("%-36s %-9s %9llu %9llu\n", p.architecture.c_str(),
-                   std::string(detail::enumName(p.level)).c_str(),
+                   std::string(ftsim::detail::enumName(p.level)).c_str(),
                    static_cast<unsigned long long>(p.done),
                    static_cast<unsigned long long>(p.planned));
   return kExitOk;
@@ -172,6 +176,12 @@ int runStatus(const CommandContext& ctx) {
 int runSummary(const CommandContext& ctx) {
   const Store store = Store::openReadOnly(ctx.vm["db"].as<std::string>());
   return printSummary(ctx, store, ctx.vm.count("out-dir") > 0);
+}
+
+int runResults(const CommandContext& ctx) {
+  const Store store = Store::openReadOnly(ctx.vm["db"].as<std::string>());
+  ctx.out << store.resultsText();
+  return kExitOk;
 }
 
 }  // namespace
@@ -213,6 +223,10 @@ std::vector<CommandSpec> campaignCommands() {
                          "also write campaign.csv, campaign.md and campaign.png there");
        },
        runSummary, false, true},
+      {"campaign results",
+       "every stored result as canonical text, one line per golden run, trial and fault (which "
+       "runner ran it and host times left out): diff two databases of the same campaign",
+       "--db FILE", [db](po::options_description& d) { db(d, false); }, runResults, false, false},
   };
 }
 

@@ -168,6 +168,7 @@ std::vector<TrialSpec> planTrials(const CampaignInputs& in) {
 
 std::vector<GoldenRow> goldenRows(const CampaignInputs& in) {
   std::vector<GoldenRow> rows;
+  const fault_injection::Environment env = fault_injection::loadEnvironment(in.params.environment);
   for (const std::string& scenario : campaignScenarios(in)) {
     const RunInputs run = inputsFor(in, scenario);
     for (const ArchitectureParams& a : campaignArchitectures(in)) {
@@ -182,6 +183,15 @@ std::vector<GoldenRow> goldenRows(const CampaignInputs& in) {
       r.end = std::string(rh_proc::toString(g.summary.end));
       r.mission_s = g.records.empty() ? 0 : g.records.back().end.seconds();
       r.metres = g.summary.path_length;
+      experiments::ArchitectureResult speed;
+      experiments::summariseModelledTime(speed, g.records);
+      r.compute_s = speed.compute_s;
+      const fault_injection::DrawInput d = experiments::drawInputFor(a, run, env, 1.0, 0);
+      double live = 0, all = 0;
+      for (const double x : fault_injection::liveExposure(d)) live += x;
+      for (const double x : fault_injection::deviceRates(d)) all += x;
+      r.live_upsets_per_cycle = r.cycles > 0 ? live / r.cycles : 0;
+      r.upsets_per_hour = all * 3600;
       rows.push_back(std::move(r));
     }
   }
@@ -218,14 +228,14 @@ FaultRow rowOf(const fault_injection::FaultVerdict& v, int device) {
   FaultRow r;
   const fault_injection::Fault& f = v.injection.fault;
   r.text = fault_injection::format(f);
-  r.target = std::string(detail::enumName(f.target));
+  r.target = std::string(ftsim::detail::enumName(f.target));
   r.device = device;
   r.cycle = f.cycle;
   r.job = fault_injection::hitsMasterState(f.target) ? "" : std::string(coproc::toString(f.job));
   r.job_index = f.job_index;
   r.replica = f.replica;
   r.time_s = f.time.seconds();
-  r.status = std::string(detail::enumName(v.injection.status));
+  r.status = std::string(ftsim::detail::enumName(v.injection.status));
   r.detail = v.injection.detail;
   r.outcome = std::string(fault_injection::toString(v.outcome));
   r.replica_outcome = v.replica ? std::string(fault_injection::toString(v.replica->outcome)) : "";
@@ -369,7 +379,9 @@ std::uint64_t coordinate(RunnerLink& link, Store& store, const std::vector<Trial
   while (!live.empty()) {
     auto [r, m] = link.receive();
     if (m.empty()) {  // the runner is gone
-      if (failure.empty()) failure = "runner " + std::to_string(r) + " exited unexpectedly";
+      if (!live.count(r)) continue;  // as it was told to
+      if (failure.empty())
+        failure = "runner " + std::to_string(r) + " ended unexpectedly: " + link.goneWhy(r);
       live.erase(r);
       busy.erase(r);
       continue;
@@ -409,6 +421,32 @@ std::uint64_t coordinate(RunnerLink& link, Store& store, const std::vector<Trial
   return done;
 }
 
+// Records the campaign (or checks it is the stored one) and returns the
+// trials the database lacks, in plan order.
+std::deque<std::uint64_t> beginCampaign(Store& store, const CampaignInputs& in,
+                                        const std::vector<TrialSpec>& plan,
+                                        std::uint64_t& done_before) {
+  CampaignRow c;
+  c.name = in.params.name;
+  c.config_text = in.config_text;
+  c.config_digest = digestHex(in.config_text);
+  c.version = FTSIM_VERSION;
+  c.seed = in.params.seed;
+  c.planned = plan.size();
+  std::map<std::pair<std::string, TrialLevel>, std::uint64_t> split;
+  for (const TrialSpec& t : plan) ++split[{t.architecture, t.level}];
+  std::vector<ArchitectureProgress> progress;
+  for (const auto& [key, n] : split) progress.push_back({key.first, key.second, n, 0});
+  store.begin(c, progress);
+  const std::vector<std::uint64_t> done = store.doneIndices();
+  done_before = done.size();
+  const std::set<std::uint64_t> have(done.begin(), done.end());
+  std::deque<std::uint64_t> todo;
+  for (const TrialSpec& t : plan)
+    if (!have.count(t.index)) todo.push_back(t.index);
+  return todo;
+}
+
 }  // namespace
 
 std::uint64_t runCampaign(const CampaignInputs& in, const CampaignRunOptions& options) {
@@ -425,39 +463,17 @@ std::uint64_t runCampaign(const CampaignInputs& in, const CampaignRunOptions& op
       return 0;
     }
     Store store = Store::open(options.db_path);
-    CampaignRow c;
-    c.name = in.params.name;
-    c.config_text = in.config_text;
-    c.config_digest = digestHex(in.config_text);
-    c.version = kFtsimVersion;
-    c.seed = in.params.seed;
-    c.planned = plan.size();
-    store.begin(c);
+    std::uint64_t done_before = 0;
+    std::deque<std::uint64_t> todo = beginCampaign(store, in, plan, done_before);
     const std::vector<GoldenRow> golden = goldenRows(in);
     for (const GoldenRow& g : golden) store.putGolden(g);
-    const std::vector<std::uint64_t> done = store.doneIndices();
-    const std::set<std::uint64_t> have(done.begin(), done.end());
-    std::deque<std::uint64_t> todo;
-    for (const TrialSpec& t : plan)
-      if (!have.count(t.index)) todo.push_back(t.index);
     MpiRunnerLink link(mpi.size() - 1);
-    return coordinate(link, store, plan, golden, std::move(todo), options, done.size());
+    return coordinate(link, store, plan, golden, std::move(todo), options, done_before);
   }
 
   Store store = Store::open(options.db_path);
-  CampaignRow c;
-  c.name = in.params.name;
-  c.config_text = in.config_text;
-  c.config_digest = digestHex(in.config_text);
-  c.version = kFtsimVersion;
-  c.seed = in.params.seed;
-  c.planned = plan.size();
-  store.begin(c);
-  const std::vector<std::uint64_t> done = store.doneIndices();
-  const std::set<std::uint64_t> have(done.begin(), done.end());
-  std::deque<std::uint64_t> todo;
-  for (const TrialSpec& t : plan)
-    if (!have.count(t.index)) todo.push_back(t.index);
+  std::uint64_t done_before = 0;
+  std::deque<std::uint64_t> todo = beginCampaign(store, in, plan, done_before);
   const std::vector<GoldenRow> golden = goldenRows(in);
   for (const GoldenRow& g : golden) store.putGolden(g);
   if (todo.empty()) return 0;
@@ -467,7 +483,7 @@ std::uint64_t runCampaign(const CampaignInputs& in, const CampaignRunOptions& op
   if (options.max_trials > 0) want = std::min<std::uint64_t>(want, options.max_trials);
   n = static_cast<int>(std::min<std::uint64_t>(static_cast<std::uint64_t>(n), want));
   ForkedRunners link(n, [&](CoordinatorLink& child) { runnerLoop(child, in, plan, golden); });
-  return coordinate(link, store, plan, golden, std::move(todo), options, done.size());
+  return coordinate(link, store, plan, golden, std::move(todo), options, done_before);
 }
 
 }  // namespace ftsim::campaign

@@ -166,7 +166,7 @@ struct JobReplayer::Impl {
                  f.target == FaultTarget::kCode) {
         // The same bit flipped again: the code as it was.
         const fault_injection::CodeInjection back = fault_injection::injectCodeBit(pool->pid(slot), f);
-        if (back.status != fault_injection::InjectionStatus::kApplied) {
+        if (back.status != fault_injection::TraceStatus::kApplied) {
           pool->restartWorker(slot);
           ++restarts;
           warm(slot);

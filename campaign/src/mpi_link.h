@@ -33,6 +33,7 @@ class MpiRunnerLink : public RunnerLink {
   void send(int runner, const std::string& line) override;
   std::pair<int, std::string> receive() override;
   void close() override {}
+  std::string goneWhy(int) override { return "its rank ended"; }
 
  private:
   int runners_;

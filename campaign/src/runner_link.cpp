@@ -141,6 +141,21 @@ std::pair<int, std::string> ForkedRunners::receive() {
   }
 }
 
+std::string ForkedRunners::goneWhy(int runner) {
+  Child& c = children_.at(static_cast<std::size_t>(runner));
+  if (c.pid <= 0) return "it exited";
+  int status = 0;
+  pid_t got = -1;
+  while ((got = ::waitpid(c.pid, &status, 0)) < 0 && errno == EINTR) {
+  }
+  if (got != c.pid) return "it is gone";
+  c.pid = -1;
+  if (WIFSIGNALED(status))
+    return std::string("it was killed by signal ") + std::to_string(WTERMSIG(status)) + " (" +
+           ::strsignal(WTERMSIG(status)) + ")";
+  return "it exited with status " + std::to_string(WEXITSTATUS(status));
+}
+
 void ForkedRunners::close() {
   for (Child& c : children_) {
     if (c.pid <= 0) continue;

@@ -24,6 +24,8 @@ class RunnerLink {
   virtual std::pair<int, std::string> receive() = 0;
   /// After every runner was told to quit: waits for them.
   virtual void close() = 0;
+  /// Why a runner that is gone went (exit status, signal), for messages.
+  virtual std::string goneWhy(int runner) = 0;
 };
 
 /// A runner's side.
@@ -46,6 +48,7 @@ class ForkedRunners : public RunnerLink {
   void send(int runner, const std::string& line) override;
   std::pair<int, std::string> receive() override;
   void close() override;
+  std::string goneWhy(int runner) override;
 
  private:
   struct Child {

@@ -47,6 +47,9 @@ CREATE TABLE golden (
   traverse_end TEXT NOT NULL,
   mission_s REAL,
   metres REAL,
+  compute_s REAL,
+  live_upsets_per_cycle REAL,
+  upsets_per_hour REAL,
   PRIMARY KEY (architecture, scenario)
 );
 CREATE TABLE trial (
@@ -492,12 +495,15 @@ Store Store::open(const std::string& path) {
   sqlite3_busy_timeout(db, kBusyTimeoutMs);
   checkIdentity(*impl, /*writable=*/true);
   impl->exec("PRAGMA journal_mode = WAL");
-  // FULL: the WAL is synced at every commit, so a trial whose insert()
-  // returned survives power loss too (NORMAL could lose the last ones).
-  // Measured (Store.SurvivesKill9AtRandomInstants prints it): ~250 trials/s
-  // with FULL against ~3300 with NORMAL on the development VM's ext4 — one
-  // fsync, ~4 ms, per trial, next to a trial's 0.1 s to tens of seconds.
-  impl->exec("PRAGMA synchronous = FULL");
+  // NORMAL in WAL mode: a commit is in the WAL (the OS's page cache) when
+  // insert() returns, so a killed campaign (kill -9, a crash, OOM) loses
+  // nothing committed; power loss may lose the last commits, never corrupt
+  // the file, and a resumed campaign re-runs what was lost. FULL syncs the
+  // WAL at every commit: measured (Store.SurvivesKill9AtRandomInstants
+  // prints it) ~250 trials/s with FULL against ~3300 with NORMAL on the
+  // development VM's ext4 — one fsync, ~4 ms, per trial, which would cap
+  // job-level campaigns (milliseconds per trial) below their target rate.
+  impl->exec("PRAGMA synchronous = NORMAL");
   impl->exec("PRAGMA foreign_keys = ON");
   return Store(std::move(impl));
 }
@@ -575,6 +581,9 @@ void visitGoldenColumns(V& v, G& g) {
   v("traverse_end", g.end);
   v("mission_s", g.mission_s);
   v("metres", g.metres);
+  v("compute_s", g.compute_s);
+  v("live_upsets_per_cycle", g.live_upsets_per_cycle);
+  v("upsets_per_hour", g.upsets_per_hour);
 }
 
 std::vector<std::string> goldenColumns() {
@@ -768,7 +777,10 @@ std::string Store::resultsText() const {
     out += " cycles=" + std::to_string(g.cycles) + " end=";
     detail::appendEscaped(out, g.end);
     out += " mission-s=" + detail::formatDouble(g.mission_s) +
-           " metres=" + detail::formatDouble(g.metres) + "\n";
+           " metres=" + detail::formatDouble(g.metres) +
+           " compute-s=" + detail::formatDouble(g.compute_s) +
+           " live-upsets-per-cycle=" + detail::formatDouble(g.live_upsets_per_cycle) +
+           " upsets-per-hour=" + detail::formatDouble(g.upsets_per_hour) + "\n";
   }
   for (const TrialResult& r : trials()) out += resultsLines(r);
   return out;

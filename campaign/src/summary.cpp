@@ -1,5 +1,6 @@
 #include "ftsim/campaign/summary.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -42,7 +43,7 @@ void addRate(JsonLine& j, const std::string& key, const Rate& r) {
 }  // namespace
 
 CampaignSummary summarise(const Store& store, const CampaignParams& params,
-                          const std::string& baseline) {
+                          const std::string& baseline, const std::vector<std::string>& order_given) {
   CampaignSummary s;
   if (auto c = store.campaign()) s.campaign = *c;
   s.acceleration = params.acceleration;
@@ -65,6 +66,14 @@ CampaignSummary summarise(const Store& store, const CampaignParams& params,
     a.live_upsets_per_cycle += g.live_upsets_per_cycle;
     a.upsets_per_hour += g.upsets_per_hour;
     ++scenarios[g.architecture];
+  }
+  {
+    std::vector<std::string> sorted;
+    for (const std::string& n : order_given)
+      if (by.count(n)) sorted.push_back(n);
+    for (const std::string& n : order)
+      if (std::find(sorted.begin(), sorted.end(), n) == sorted.end()) sorted.push_back(n);
+    order = std::move(sorted);
   }
   for (auto& [name, a] : by) {
     const double n = scenarios[name];
@@ -147,9 +156,10 @@ CampaignSummary summarise(const Store& store, const CampaignParams& params,
       a.reconverged_share = c.left > 0 ? static_cast<double>(c.reconverged) / c.left : 0;
       // Per upset, then per sol at the natural rate.
       const double upsets_per_sol = a.upsets_per_hour * params.drive_hours_per_sol;
-      a.hazards_per_1000_sols =
-          scaled(a.hazard_traverses,
-                 a.upsets_per_traverse > 0 ? 1000 * upsets_per_sol / a.upsets_per_traverse : 0);
+      a.hazards_measured = a.upsets_per_traverse > 0;
+      if (a.hazards_measured)
+        a.hazards_per_1000_sols =
+            scaled(a.hazard_traverses, 1000 * upsets_per_sol / a.upsets_per_traverse);
     }
     const double per_cycle_natural = a.upsets_per_hour * a.cycle_s / 3600;
     a.p_two_per_cycle_natural = probAtLeastTwo(per_cycle_natural);
@@ -174,7 +184,8 @@ std::string summaryMarkdown(const CampaignSummary& s) {
               a.architecture.c_str(), a.speedup, a.cycles_per_hour, a.metres_per_hour,
               static_cast<unsigned long long>(a.job_trials),
               withInterval(a.wrong_arcs_per_1000_sols).c_str(),
-              withInterval(a.hazards_per_1000_sols).c_str(),
+              a.hazards_measured ? withInterval(a.hazards_per_1000_sols).c_str()
+                                 : "n/a (no upset drawn)",
               withInterval(a.due_per_1000_sols).c_str(),
               static_cast<unsigned long long>(a.traverse_trials), a.p_two_per_cycle_accelerated);
   md += "\nPer upset that hits a live job (job-level trials):\n\n"
@@ -249,6 +260,7 @@ std::vector<JsonLine> summaryJson(const CampaignSummary& s) {
     addRate(j, "p_wrong_arc_per_traverse", a.wrong_arc_traverses);
     addRate(j, "p_due_per_traverse", a.due_traverses);
     addInterval(j, "hazards_per_1000_sols", a.hazards_per_1000_sols);
+    j.add("hazards_measured", a.hazards_measured);
     j.add("mean_time_lost_s_per_traverse", a.mean_time_lost_s)
         .add("reconverged_share", a.reconverged_share)
         .add("p_two_upsets_per_cycle_accelerated", a.p_two_per_cycle_accelerated)

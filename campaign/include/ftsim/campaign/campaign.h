@@ -31,6 +31,7 @@
 #include <vector>
 
 #include "ftsim/base/params.h"
+#include "ftsim/campaign/store.h"
 #include "ftsim/campaign/trial_result.h"
 #include "ftsim/experiments/fault_run.h"
 #include "ftsim/fault_injection/susceptibility.h"
@@ -146,7 +147,7 @@ class TrialRunner {
 
 /// The golden reference rows of the campaign (running the golden runs, and
 /// the jobs job-level trials need, when this process has not yet).
-std::vector<struct GoldenRow> goldenRows(const CampaignInputs& in);
+std::vector<GoldenRow> goldenRows(const CampaignInputs& in);
 
 struct Progress {
   std::uint64_t planned = 0, done_before = 0, done = 0;  ///< done: in this run

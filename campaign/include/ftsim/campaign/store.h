@@ -1,9 +1,10 @@
 // The campaign database: one SQLite file (embedded, no server) holding a
 // campaign's identity, the golden reference of every architecture and every
 // trial result with its faults. Each trial is written in one transaction
-// (trial row + all its fault rows), in WAL mode with synchronous=FULL, so a
-// campaign killed at any instant (kill -9, OOM, power loss) resumes where it
-// stopped: every stored trial is whole and none is stored twice.
+// (trial row + all its fault rows), in WAL mode with synchronous=NORMAL, so a
+// campaign killed at any instant (kill -9, a crash, OOM) resumes where it
+// stopped: every stored trial is whole and none is stored twice (power loss
+// may lose the last commits, which the resumed campaign runs again).
 //
 // Schema (PRAGMA application_id = 0x6674736d "ftsm", PRAGMA user_version =
 // kSchemaVersion = 1). Seeds are TEXT (decimal) because SQLite's INTEGER is
@@ -15,7 +16,8 @@
 //   plan      architecture, level ('job'|'traverse'), planned;
 //             PRIMARY KEY (architecture, level) — optional split of `planned`
 //   golden    architecture, scenario, seed TEXT, records_digest, cycles,
-//             traverse_end, mission_s [s], metres [m];
+//             traverse_end, mission_s [s], metres [m], compute_s [s],
+//             live_upsets_per_cycle, upsets_per_hour [1/h];
 //             PRIMARY KEY (architecture, scenario)
 //   trial     idx INTEGER PRIMARY KEY, level, architecture, scenario, seed TEXT,
 //             job, cycle, job_outcome, arc_as_golden (0|1), recovery_s [s],
@@ -74,6 +76,10 @@ struct GoldenRow {
   std::string end;       ///< TraverseEnd name (column traverse_end)
   double mission_s = 0;  ///< [s]
   double metres = 0;     ///< [m]
+  double compute_s = 0;  ///< [s] modelled compute per navigation cycle (mean)
+  /// Natural upsets per cycle that land on a live job (Σ device rate × busy time / cycles).
+  double live_upsets_per_cycle = 0;
+  double upsets_per_hour = 0;  ///< [1/h] natural upsets of all the architecture's devices
   bool operator==(const GoldenRow&) const = default;
 };
 

@@ -59,6 +59,8 @@ struct ArchitectureSummary {
   double upsets_per_traverse = 0;  ///< mean drawn (accelerated), idle ones included
   Rate hazard_traverses, wrong_arc_traverses, due_traverses;  ///< per traverse
   Extrapolated hazards_per_1000_sols;
+  /// False when no traverse drew an upset (no traverse-level estimate).
+  bool hazards_measured = false;
   double mean_time_lost_s = 0;     ///< [s] per traverse
   double reconverged_share = 0;    ///< of traverses whose state left the golden one
   double p_two_per_cycle_accelerated = 0, p_two_per_cycle_natural = 0;
@@ -74,9 +76,11 @@ struct CampaignSummary {
 /// Reads the database and computes every rate with the campaign's
 /// parameters (from its stored configuration). `baseline` names the
 /// architecture speed-ups are relative to (when it is not one of the
-/// campaign's, the first).
+/// campaign's, the first); `order` the order of the rows (others follow,
+/// by name).
 CampaignSummary summarise(const Store& store, const struct CampaignParams& params,
-                          const std::string& baseline);
+                          const std::string& baseline,
+                          const std::vector<std::string>& order = {});
 
 /// The main table, as Markdown and as CSV.
 std::string summaryMarkdown(const CampaignSummary& s);
