@@ -7,5 +7,6 @@ ftsim_library(experiments
     src/calibration_scene.cpp
     src/simulated_rover.cpp
     src/fault_run.cpp
+    src/replay.cpp
   PUBLIC_DEPS ftsim::rh_proc ftsim::timing ftsim::world ftsim::fault_injection
   PRIVATE_DEPS spdlog::spdlog)

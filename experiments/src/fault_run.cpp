@@ -1,5 +1,6 @@
 #include "ftsim/experiments/fault_run.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <map>
 
@@ -29,6 +30,38 @@ std::string inputDigest(const ArchitectureParams& arch, const RunInputs& in) {
   return d.hex();
 }
 
+// The world a pair is rendered in: the world parameters and the scenario
+// (its file's text and path).
+std::string worldDigest(const RunInputs& in) {
+  std::string text = dumpParams(in.world) + in.throughput.scenario + '\n';
+  std::error_code ec;
+  if (std::filesystem::exists(in.throughput.scenario, ec)) text += readFile(in.throughput.scenario);
+  return voter::digest(std::span<const std::uint8_t>(
+                           reinterpret_cast<const std::uint8_t*>(text.data()), text.size()))
+      .hex();
+}
+
+// The pairs of one world, shared by its golden runs for the whole process.
+std::shared_ptr<PairCache> pairsOfWorld(const RunInputs& in) {
+  static std::map<std::string, std::shared_ptr<PairCache>> worlds;
+  auto& p = worlds[worldDigest(in)];
+  if (!p) p = std::make_shared<PairCache>();
+  return p;
+}
+
+bool allLocal(const ArchitectureParams& arch) {
+  return std::all_of(arch.workers.begin(), arch.workers.end(),
+                     [](const std::string& w) { return w == "local"; });
+}
+
+// The processor of each co-processor slot, as the pool names it.
+std::vector<std::string> slotProcessors(const rh_proc::WorkerPool* pool) {
+  std::vector<std::string> names;
+  if (pool)
+    for (int i = 0; i < pool->size(); ++i) names.push_back(pool->processor(i));
+  return names;
+}
+
 std::string faultyWorkerPath(const InjectParams& inject) {
   if (!inject.coproc_fi_path.empty()) return inject.coproc_fi_path;
   return rh_proc::programBesideThis("ftsim-coproc-fi", "FTSIM_COPROC_FI");
@@ -51,18 +84,39 @@ const GoldenRun& goldenRun(const ArchitectureParams& arch, const RunInputs& in) 
   if (const auto it = cache.find(key); it != cache.end()) return it->second;
   GoldenRun g;
   g.digest = key;
+  auto replay = std::make_shared<ReplayCache>(pairsOfWorld(in));
+  std::unique_ptr<RecordingRunner> recorder;
+  std::unique_ptr<ReplayCameraPort> camera;
   ArchitectureSeams seams;
   seams.summary = &g.summary;
+  seams.runner = [&](rh_proc::ReplicaRunner& real,
+                     rh_proc::WorkerPool*) -> rh_proc::ReplicaRunner& {
+    recorder = std::make_unique<RecordingRunner>(real, *replay);
+    return *recorder;
+  };
+  // Every execution runs; pairs an earlier golden run of this world
+  // rendered at the same true pose are served (the renderer's inputs are
+  // the key), the others rendered and kept.
+  seams.camera = [&](rh_proc::CameraPort& cameras,
+                     const rh_proc::GroundTruthPort& truth) -> rh_proc::CameraPort& {
+    camera = std::make_unique<ReplayCameraPort>(cameras, truth, replay->pairs(), &replay->pairs());
+    return *camera;
+  };
   g.records = runArchitecture(arch, in.throughput, in.world, in.gestalt, in.traverse,
                               in.supervision, nullptr, in.tolerance, seams);
+  g.pairs.pair_hits = camera->hits();
+  g.pairs.pair_misses = camera->misses();
+  g.replay = std::move(replay);
   return cache.emplace(key, std::move(g)).first->second;
 }
 
 FaultRunResult runWithFaults(const ArchitectureParams& arch, const RunInputs& in,
                              const std::vector<Fault>& faults, const InjectParams& inject,
-                             const std::vector<bool>& idle) {
+                             const std::vector<bool>& idle, const RunOptions& options) {
   FaultRunResult out;
   out.golden = &goldenRun(arch, in);
+  const ReplayCache* replay =
+      options.fast_forward && allLocal(arch) ? out.golden->replay.get() : nullptr;
   FaultPlan plan(faults, inject.edac);
   for (std::size_t i = 0; i < idle.size() && i < plan.injections().size(); ++i)
     if (idle[i]) {
@@ -71,21 +125,45 @@ FaultRunResult runWithFaults(const ArchitectureParams& arch, const RunInputs& in
     }
   FaultArmer armer;
   std::unique_ptr<PoolWorkerSide> worker;
+  std::unique_ptr<ReplayRunner> replayer;
+  std::unique_ptr<TaintingWorkerSide> tainting;
   std::unique_ptr<FaultyRunner> runner;
   std::unique_ptr<FaultyComputer> computer;
+  std::unique_ptr<ReplayCameraPort> camera;
   ArchitectureSeams seams;
   seams.coproc_path = faultyWorkerPath(inject);
   seams.channel_wrap = armer.channelWrap();
   seams.runner = [&](rh_proc::ReplicaRunner& real,
                      rh_proc::WorkerPool* pool) -> rh_proc::ReplicaRunner& {
     if (pool) worker = std::make_unique<PoolWorkerSide>(*pool, armer);
-    runner = std::make_unique<FaultyRunner>(real, plan, worker.get());
+    WorkerSide* side = worker.get();
+    rh_proc::ReplicaRunner* inner = &real;
+    if (replay) {
+      replayer = std::make_unique<ReplayRunner>(real, *replay, slotProcessors(pool), arch.master);
+      inner = replayer.get();
+      if (worker) {
+        tainting = std::make_unique<TaintingWorkerSide>(*worker, *replayer);
+        side = tainting.get();
+      }
+    }
+    runner = std::make_unique<FaultyRunner>(*inner, plan, side);
     return *runner;
   };
   seams.computer = [&](rh_proc::JobComputer& real) -> rh_proc::JobComputer& {
-    computer = std::make_unique<FaultyComputer>(real, runner.get(), plan);
+    FaultyComputer::ReferenceLookup lookup;
+    if (replay)
+      lookup = [replay](coproc::JobKind kind, const coproc::Bytes& body) {
+        return replay->referenceDigest(kind, body);
+      };
+    computer = std::make_unique<FaultyComputer>(real, runner.get(), plan, std::move(lookup));
     return *computer;
   };
+  if (replay)
+    seams.camera = [&](rh_proc::CameraPort& cameras,
+                       const rh_proc::GroundTruthPort& truth) -> rh_proc::CameraPort& {
+      camera = std::make_unique<ReplayCameraPort>(cameras, truth, replay->pairs());
+      return *camera;
+    };
   // Called by the traverse, after seams.computer made the computer.
   seams.state_hook = [&](int cycle, rh_proc::MasterState& state) {
     computer->beginCycle(cycle, state);
@@ -93,6 +171,11 @@ FaultRunResult runWithFaults(const ArchitectureParams& arch, const RunInputs& in
   seams.summary = &out.summary;
   out.records = runArchitecture(arch, in.throughput, in.world, in.gestalt, in.traverse,
                                 in.supervision, nullptr, in.tolerance, seams);
+  if (replayer) out.replay = replayer->stats();
+  if (camera) {
+    out.replay.pair_hits = camera->hits();
+    out.replay.pair_misses = camera->misses();
+  }
   out.injections = plan.injections();
   out.verdict = judge({&out.golden->records, out.golden->summary}, {&out.records, out.summary},
                       out.injections);

@@ -13,8 +13,7 @@ SimulatedRover::SimulatedRover(const world::ScenarioParams& scenario,
       scene_(world::makeScene(scenario)),
       renderer_(scene_, world.rover, world.render, scenario.sun),
       rover_(scene_, world.rover, world.slip, scenario.start[0], scenario.start[1],
-             scenario.startYaw(),
-             world::slipSeed(scenario), scenario.goalPoint()) {}
+             scenario.startYaw(), world::slipSeed(scenario), scenario.goalPoint()) {}
 
 const world::StereoRig& SimulatedRover::rig(const std::string& camera) {
   auto it = rigs_.find(camera);
@@ -68,10 +67,17 @@ rh_proc::FlightSetup flightSetup(const world::ScenarioParams& scenario,
 
 YardTraverse::YardTraverse(const world::ScenarioParams& scenario, const world::WorldParams& world,
                            const nav::GestaltParams& gestalt, const rh_proc::TraverseParams& params,
-                           rh_proc::JobComputer& computer, rh_proc::MissionModels models)
+                           rh_proc::JobComputer& computer, rh_proc::MissionModels models,
+                           const CameraWrap& camera_wrap)
     : rover_(scenario, world),
       mission_(std::move(models)),
-      traverse_(params, gestalt, flightSetup(scenario, world), rover_.ports(), computer, mission_) {
+      traverse_(params, gestalt, flightSetup(scenario, world), portsWith(camera_wrap), computer,
+                mission_) {}
+
+rh_proc::RoverPorts YardTraverse::portsWith(const CameraWrap& camera_wrap) {
+  rh_proc::RoverPorts p = rover_.ports();  // rover_ is built before traverse_
+  if (camera_wrap) p.cameras = &camera_wrap(*p.cameras, rover_);
+  return p;
 }
 
 const std::map<std::string, timing::ProcessorModel>& processorsIn(const std::string& dir) {

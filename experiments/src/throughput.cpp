@@ -221,7 +221,7 @@ std::vector<CycleRecord> runArchitecture(
     ReplicaRunner& runner = seams.runner ? seams.runner(real, pool) : real;
     PolicyComputer policy(a.redundancy(), runner, tolerance);
     JobComputer& computer = seams.computer ? seams.computer(policy) : policy;
-    YardTraverse t(scenario, world, gestalt, tp, computer, models);
+    YardTraverse t(scenario, world, gestalt, tp, computer, models, seams.camera);
     if (seams.state_hook) t.flight().setStateHook(seams.state_hook);
     const TraverseSummary sum = t.run();
     if (result) result->end = sum.end;

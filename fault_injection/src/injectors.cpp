@@ -104,8 +104,9 @@ std::vector<std::size_t> FaultPlan::forMasterState(int cycle) const {
   return out;
 }
 
-FaultyComputer::FaultyComputer(rh_proc::JobComputer& inner, FaultyRunner* runner, FaultPlan& plan)
-    : inner_(inner), runner_(runner), plan_(plan) {}
+FaultyComputer::FaultyComputer(rh_proc::JobComputer& inner, FaultyRunner* runner, FaultPlan& plan,
+                               ReferenceLookup reference)
+    : inner_(inner), runner_(runner), plan_(plan), reference_(std::move(reference)) {}
 
 void FaultyComputer::beginCycle(int cycle, rh_proc::MasterState& state) {
   cycle_ = cycle;
@@ -135,8 +136,13 @@ rh_proc::JobDecision FaultyComputer::run(rh_proc::Mission& mission, coproc::JobK
     return inner_.run(mission, kind, body);
   }
   // The fault-free answer to the master's own (unfaulted) input: what every
-  // replica should have returned.
-  const coproc::ResultMessage ref = coproc::executeJob(static_cast<std::uint16_t>(kind), body);
+  // replica should have returned. Known when a golden run executed this
+  // very body; otherwise (the input left the golden run's) run it here.
+  std::optional<voter::Digest> reference = reference_ ? reference_(kind, body) : std::nullopt;
+  if (!reference) {
+    const coproc::ResultMessage ref = coproc::executeJob(static_cast<std::uint16_t>(kind), body);
+    if (ref.status == coproc::JobStatus::kOk) reference = voter::digest(ref.body);
+  }
   std::vector<std::size_t> replica_faults;
   coproc::Bytes sent = body;
   bool common_mode = false;
@@ -144,7 +150,7 @@ rh_proc::JobDecision FaultyComputer::run(rh_proc::Mission& mission, coproc::JobK
     Injection& in = plan_.injections()[i];
     in.record = cycle_;
     in.job = job;
-    if (ref.status == coproc::JobStatus::kOk) in.reference = voter::digest(ref.body);
+    in.reference = reference;
     if (in.fault.target == FaultTarget::kMasterInput) {
       const std::uint64_t b = flipBit(sent, in.fault.bit);
       in.status = InjectionStatus::kApplied;

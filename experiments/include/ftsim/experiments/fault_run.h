@@ -12,13 +12,23 @@
 // Faults come given (--fault) or drawn from an environment over the golden
 // run's schedule (every execution of every job on the mission clock).
 //
+// Fast-forward (replay.h, on by default): the golden run records its stereo
+// pairs (shared by every architecture's golden run of the same world) and
+// its clean executions; the faulty run is served from them wherever its
+// inputs are the golden run's, with the same records and verdict as a full
+// run. The seams, outermost first: FaultyComputer (reference digests looked
+// up from the golden executions) → FaultyRunner → ReplayRunner → the real
+// runner; the worker side FaultyRunner arms faults through taints the slot.
+//
 // Single-threaded; spawns worker processes for co-processor architectures.
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "ftsim/experiments/replay.h"
 #include "ftsim/experiments/throughput.h"
 #include "ftsim/fault_injection/draw.h"
 #include "ftsim/fault_injection/environment.h"
@@ -57,6 +67,10 @@ struct GoldenRun {
   std::vector<CycleRecord> records;
   rh_proc::TraverseSummary summary;
   std::string digest;  ///< of its inputs (hex)
+  /// What it saw, for faulty runs to replay: its executions, and the pairs
+  /// of its world (a PairCache shared with the other golden runs there).
+  std::shared_ptr<const ReplayCache> replay;
+  ReplayStats pairs;  ///< pairs it was served by earlier golden runs (hits) or rendered
 };
 
 /// The golden run of `arch`, from the process-wide cache when its inputs
@@ -69,13 +83,23 @@ struct FaultRunResult {
   rh_proc::TraverseSummary summary;
   std::vector<fault_injection::Injection> injections;
   fault_injection::RunVerdict verdict;
+  ReplayStats replay;  ///< what fast-forward served and what really ran (all 0 when off)
+};
+
+struct RunOptions {
+  /// Replay the golden run's pairs and executions where the inputs are its
+  /// own (replay.h); false: render and run everything (a full run). Off
+  /// regardless for an architecture with tcp:// workers, whose restart does
+  /// not make a fresh process.
+  bool fast_forward = true;
 };
 
 /// Runs the traverse with `faults` (drawn ones carry idle flags: `idle[i]`
 /// true marks fault i as having hit a part with nothing live) and judges it.
 FaultRunResult runWithFaults(const ArchitectureParams& arch, const RunInputs& in,
                              const std::vector<fault_injection::Fault>& faults,
-                             const InjectParams& inject, const std::vector<bool>& idle = {});
+                             const InjectParams& inject, const std::vector<bool>& idle = {},
+                             const RunOptions& options = {});
 
 /// The golden run's schedule: every execution of every job on its slot
 /// (−1: the master), with its cycle, kind, index in the cycle and replica.

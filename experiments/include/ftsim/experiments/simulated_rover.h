@@ -9,6 +9,7 @@
 // Single-threaded: one SimulatedRover per traverse.
 #pragma once
 
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -57,13 +58,20 @@ class SimulatedRover : public rh_proc::CameraPort,
 rh_proc::FlightSetup flightSetup(const world::ScenarioParams& scenario,
                                  const world::WorldParams& world);
 
+/// Wraps the rover's camera port (a replay seam): given the simulated
+/// rover's cameras and its ground truth, returns the port the flight
+/// software images through. The returned port must outlive the traverse.
+using CameraWrap = std::function<rh_proc::CameraPort&(rh_proc::CameraPort& cameras,
+                                                      const rh_proc::GroundTruthPort& truth)>;
+
 /// A closed-loop traverse of one scenario in the simulated yard: the rover,
 /// the mission clock and the flight software together.
 class YardTraverse {
  public:
   YardTraverse(const world::ScenarioParams& scenario, const world::WorldParams& world,
                const nav::GestaltParams& gestalt, const rh_proc::TraverseParams& params,
-               rh_proc::JobComputer& computer, rh_proc::MissionModels models);
+               rh_proc::JobComputer& computer, rh_proc::MissionModels models,
+               const CameraWrap& camera_wrap = nullptr);
 
   rh_proc::TraverseSummary run(
       const std::function<void(const rh_proc::CycleRecord&, const rh_proc::CycleView*)>& on_cycle =
@@ -76,6 +84,8 @@ class YardTraverse {
   rh_proc::Mission& mission() { return mission_; }
 
  private:
+  rh_proc::RoverPorts portsWith(const CameraWrap& camera_wrap);
+
   SimulatedRover rover_;
   rh_proc::Mission mission_;
   rh_proc::Traverse traverse_;

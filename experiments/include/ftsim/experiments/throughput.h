@@ -161,6 +161,8 @@ struct ArchitectureSeams {
   std::function<rh_proc::ReplicaRunner&(rh_proc::ReplicaRunner&, rh_proc::WorkerPool* pool)> runner;
   /// Wraps the computer the traverse uses.
   std::function<rh_proc::JobComputer&(rh_proc::JobComputer&)> computer;
+  /// Wraps the rover's camera port (replay of rendered pairs).
+  CameraWrap camera;
   rh_proc::StateHook state_hook;
   rh_proc::TraverseSummary* summary = nullptr;  ///< filled with the traverse's summary
 };

@@ -6,7 +6,8 @@
 //                   of the cycle is running, flips a bit of the master's
 //                   copy of a job body before dispatch (master-input, common
 //                   mode), and records the fault-free reference of every job
-//                   a fault hits
+//                   a fault hits (looked up from a golden run's executions
+//                   when it has one of the same input, else computed)
 //   FaultyRunner    wraps the ReplicaRunner: gives one replica a corrupted
 //                   copy of its input, corrupts its output, drops or delays
 //                   its answer, and hands worker-side faults (stage buffers,
@@ -53,8 +54,9 @@ struct Injection {
   /// cycle's jobs; −1 for master-state faults and faults never reached.
   int record = -1, job = -1;
   int slot = -1;  ///< co-processor slot of the replica it hit; −1 = none
-  /// XXH3-128 of the fault-free result of the job's (unfaulted) input,
-  /// computed in-process; set for job faults that were reached.
+  /// XXH3-128 of the fault-free result of the job's (unfaulted) input:
+  /// from the reference lookup when it has it, else computed in-process;
+  /// set for job faults that were reached.
   std::optional<voter::Digest> reference;
 };
 
@@ -93,8 +95,16 @@ class FaultyRunner;
 /// Wraps the job computer of a traverse (see above).
 class FaultyComputer : public rh_proc::JobComputer {
  public:
-  /// `runner` is the FaultyRunner inside `inner` (null for none).
-  FaultyComputer(rh_proc::JobComputer& inner, FaultyRunner* runner, FaultPlan& plan);
+  /// The digest of the fault-free result of a job input, when known without
+  /// running it (a golden run's execution of the same body); nullopt: not known.
+  using ReferenceLookup =
+      std::function<std::optional<voter::Digest>(coproc::JobKind kind, const coproc::Bytes& body)>;
+
+  /// `runner` is the FaultyRunner inside `inner` (null for none). Without
+  /// `reference`, or where it knows nothing, the reference result is
+  /// computed by running the job in this process.
+  FaultyComputer(rh_proc::JobComputer& inner, FaultyRunner* runner, FaultPlan& plan,
+                 ReferenceLookup reference = nullptr);
   rh_proc::JobDecision run(rh_proc::Mission& mission, coproc::JobKind kind,
                            const coproc::Bytes& body) override;
 
@@ -107,6 +117,7 @@ class FaultyComputer : public rh_proc::JobComputer {
   rh_proc::JobComputer& inner_;
   FaultyRunner* runner_;
   FaultPlan& plan_;
+  ReferenceLookup reference_;
   int cycle_ = -1;
   int jobs_in_cycle_ = 0;
   int stereo_jobs_ = 0, gestalt_jobs_ = 0;
