@@ -122,7 +122,7 @@ std::optional<CategoryArray> CampaignParams::targetMix() const {
 
 std::vector<ArchitectureParams> campaignArchitectures(const CampaignInputs& in) {
   std::vector<ArchitectureParams> out;
-  if (in.params.architectures.empty()) return in.run.throughput.architectures;
+  if (in.params.architectures.empty()) out = in.run.throughput.architectures;
   for (const std::string& name : in.params.architectures) {
     try {
       out.push_back(experiments::architectureNamed(in.run, name));
@@ -130,6 +130,12 @@ std::vector<ArchitectureParams> campaignArchitectures(const CampaignInputs& in) 
       throw ConfigError(std::string("campaign.architectures: ") + e.what());
     }
   }
+  // Trials restart and scrub workers between faults: spawned ones only.
+  for (const ArchitectureParams& a : out)
+    for (const std::string& w : a.workers)
+      if (w != "local")
+        throw ConfigError("campaign.architectures: " + a.name + " has worker " + w +
+                          "; campaigns run on spawned (local) workers only");
   return out;
 }
 

@@ -6,6 +6,7 @@
 #include "ftsim/base/check.h"
 #include "ftsim/base/errors.h"
 #include "ftsim/coproc/nav_jobs.h"
+#include "ftsim/experiments/replay.h"
 #include "ftsim/experiments/simulated_rover.h"
 #include "ftsim/fault_injection/armer.h"
 #include "ftsim/fault_injection/code_injector.h"
@@ -140,12 +141,86 @@ struct JobReplayer::Impl {
     }
   }
 
-  // The arc of the cycle of a silent corruption: the traverse to the end
-  // of that cycle with the same fault.
+  const GoldenJob* jobOf(int cycle, JobKind kind, int index) const {
+    for (const GoldenJob& j : jobs)
+      if (j.cycle == cycle && j.kind == kind && j.index == index) return &j;
+    return nullptr;
+  }
+
+  nav::GestaltOutput gestalt(const coproc::GestaltJob& job) const {
+    const coproc::ResultMessage r =
+        coproc::executeJob(static_cast<std::uint16_t>(JobKind::kGestalt), coproc::encode(job));
+    FTSIM_CHECK(r.status == coproc::JobStatus::kOk, "a fault-free GESTALT step runs");
+    return coproc::decodeGestaltResult(r.body);
+  }
+
+  // The arc the master chooses in the job's cycle when `accepted` is this
+  // job's answer, as the traverse would: the cycle's GESTALT steps from the
+  // golden run's inputs (map, estimate, goal, the other pair's points) with
+  // this answer in place, run fault-free in this process — or nullopt when
+  // the cycle would go where the golden run did not (image a rear pair it
+  // never imaged): then the traverse itself decides (arcAsGolden).
+  std::optional<bool> directArc(std::size_t at, const coproc::Bytes& accepted) const {
+    const GoldenJob& job = jobs[at];
+    const CycleRecord& gc = golden->records[static_cast<std::size_t>(job.cycle)];
+    const auto same = [&](const nav::GestaltOutput& o) {
+      return o.chosen == gc.chosen && o.command == gc.command && o.safe == gc.safe;
+    };
+    const bool rear_camera = !in.traverse.rear_camera.empty();
+    const GoldenJob* g0 = jobOf(job.cycle, JobKind::kGestalt, 0);
+    const GoldenJob* g1 = jobOf(job.cycle, JobKind::kGestalt, 1);
+    if (!g0) return std::nullopt;
+    if (job.kind == JobKind::kGestalt) {
+      const nav::GestaltOutput o = coproc::decodeGestaltResult(accepted);
+      // After the first step asked for the rear pair the second decides.
+      if (job.index == 0 && g1 && o.need_rear_images) return true;
+      if (job.index == 0 && !g1 && o.need_rear_images && rear_camera) return std::nullopt;
+      return same(o);
+    }
+    const coproc::StereoJobResult r = coproc::decodeStereoResult(accepted);
+    coproc::GestaltJob step = coproc::decodeGestaltJob(*g0->body);
+    const std::size_t front_count = step.points.size();
+    auto filtered = [&](const std::string& camera, std::uint64_t frame,
+                        std::vector<Eigen::Vector3f>& out) {
+      const rh_proc::AcquiredPair* pair =
+          golden->replay->pairs().find(camera, frame, gc.true_before);
+      if (!pair) return false;
+      rh_proc::filterRangePoints(in.traverse, in.world.rover.length, in.world.rover.width,
+                                 pair->position, r.points, out);
+      return true;
+    };
+    const auto c = static_cast<std::uint64_t>(job.cycle);
+    std::vector<Eigen::Vector3f> front;
+    if (job.index == 0) {
+      if (!filtered(in.traverse.camera, 2 * c, front)) return std::nullopt;
+      step.points = front;
+      const nav::GestaltOutput o0 = gestalt(step);
+      if (!o0.need_rear_images || !rear_camera) return same(o0);
+      if (!g1) return std::nullopt;
+    } else {
+      front = std::move(step.points);
+    }
+    if (!g1) return std::nullopt;
+    // The second step: the front points, then the rear pair's.
+    std::vector<Eigen::Vector3f> rear;
+    if (job.index == 1) {
+      if (!filtered(in.traverse.rear_camera, 2 * c + 1, rear)) return std::nullopt;
+    } else {
+      const coproc::GestaltJob golden_second = coproc::decodeGestaltJob(*g1->body);
+      rear.assign(golden_second.points.begin() + static_cast<std::ptrdiff_t>(front_count),
+                  golden_second.points.end());
+    }
+    step.points = std::move(front);
+    step.points.insert(step.points.end(), rear.begin(), rear.end());
+    return same(gestalt(step));
+  }
+
+  // The arc of the cycle of a silent corruption the direct way could not
+  // judge: the traverse to the end of that cycle with the same fault.
   bool arcAsGolden(const Fault& f) {
-    RunInputs cut = in;
-    cut.throughput.cycles = f.cycle + 1;
-    const experiments::FaultRunResult r = experiments::runWithFaults(arch, cut, {f}, inject);
+    experiments::RunOptions cut;
+    cut.cycles = f.cycle + 1;
+    const experiments::FaultRunResult r = experiments::runWithFaults(arch, in, {f}, inject, {}, cut);
     const auto c = static_cast<std::size_t>(f.cycle);
     if (c >= r.records.size() || c >= golden->records.size()) return false;
     const CycleRecord& a = r.records[c];
@@ -187,11 +262,26 @@ const std::vector<GoldenJob>& goldenJobs(const ArchitectureParams& arch, const R
   const GoldenRun& golden = experiments::goldenRun(arch, in);
   if (const auto it = cache.find(golden.digest); it != cache.end()) return it->second;
   std::vector<GoldenJob> jobs;
+  // Replayed from the golden run itself: its pairs and executions serve
+  // every step, so this costs no rendering and no job.
   experiments::ArchitectureSeams seams;
   std::unique_ptr<RecordingComputer> recorder;
+  std::unique_ptr<experiments::ReplayRunner> replay;
+  std::unique_ptr<experiments::ReplayCameraPort> camera;
   seams.computer = [&](rh_proc::JobComputer& real) -> rh_proc::JobComputer& {
     recorder = std::make_unique<RecordingComputer>(real, jobs);
     return *recorder;
+  };
+  seams.runner = [&](rh_proc::ReplicaRunner& real,
+                     rh_proc::WorkerPool*) -> rh_proc::ReplicaRunner& {
+    replay = std::make_unique<experiments::ReplayRunner>(real, *golden.replay, arch.coprocessors,
+                                                         arch.master);
+    return *replay;
+  };
+  seams.camera = [&](rh_proc::CameraPort& cameras,
+                     const rh_proc::GroundTruthPort& truth) -> rh_proc::CameraPort& {
+    camera = std::make_unique<experiments::ReplayCameraPort>(cameras, truth, golden.replay->pairs());
+    return *camera;
   };
   const std::vector<CycleRecord> again =
       experiments::runArchitecture(arch, in.throughput, in.world, in.gestalt, in.traverse,
@@ -233,6 +323,20 @@ const GoldenRun& JobReplayer::golden() const { return *impl_->golden; }
 const std::vector<GoldenJob>& JobReplayer::jobs() const { return impl_->jobs; }
 int JobReplayer::restarts() const { return impl_->restarts; }
 
+bool JobReplayer::runFaultFree(std::size_t index) {
+  Impl& s = *impl_;
+  const GoldenJob& job = s.jobs.at(index);
+  const JobRecord& golden_job = s.golden->records[static_cast<std::size_t>(job.cycle)]
+                                    .jobs[static_cast<std::size_t>(job.job)];
+  rh_proc::Mission mission(s.models);
+  mission.setCycle(job.cycle);
+  mission.restoreExpectations(job.expectations);
+  rh_proc::PolicyComputer policy(s.arch.redundancy(), s.runner(), s.in.tolerance);
+  const rh_proc::JobDecision d = policy.run(mission, job.kind, *job.body);
+  return d.accepted && golden_job.decision.accepted &&
+         voter::digest(*d.accepted) == voter::digest(*golden_job.decision.accepted);
+}
+
 JobTrial JobReplayer::run(const Fault& fault) {
   Impl& s = *impl_;
   std::size_t at = s.jobs.size();
@@ -254,9 +358,18 @@ JobTrial JobReplayer::run(const Fault& fault) {
   mission.setCycle(job.cycle);
   mission.restoreExpectations(job.expectations);
   fault_injection::FaultPlan plan({fault}, s.inject.edac);
-  fault_injection::FaultyRunner runner(s.runner(), plan, s.worker_side.get());
+  // Replicas the fault does not reach are served from the golden run; the
+  // one it reaches (its slot tainted by the worker side) really runs.
+  const experiments::ReplayCache& cache = *s.golden->replay;
+  experiments::ReplayRunner replay(s.runner(), cache, s.arch.coprocessors, s.arch.master);
+  std::optional<experiments::TaintingWorkerSide> tainting;
+  if (s.worker_side) tainting.emplace(*s.worker_side, replay);
+  fault_injection::FaultyRunner runner(replay, plan, tainting ? &*tainting : nullptr);
   rh_proc::PolicyComputer policy(s.arch.redundancy(), runner, s.in.tolerance);
-  fault_injection::FaultyComputer computer(policy, &runner, plan);
+  fault_injection::FaultyComputer computer(
+      policy, &runner, plan, [&cache](coproc::JobKind kind, const coproc::Bytes& body) {
+        return cache.referenceDigest(kind, body);
+      });
   computer.atJob(job.cycle, job.kind, job.index, job.job);
 
   JobRecord jr;
@@ -288,7 +401,8 @@ JobTrial JobReplayer::run(const Fault& fault) {
              voter::digest(*ran.decision.accepted) == voter::digest(*golden_job.decision.accepted)) {
     out.arc_as_golden = true;
   } else {
-    out.arc_as_golden = s.arcAsGolden(fault);
+    const std::optional<bool> direct = s.directArc(at, *ran.decision.accepted);
+    out.arc_as_golden = direct ? *direct : s.arcAsGolden(fault);
   }
   out.job.arc_as_golden = out.arc_as_golden;
   s.scrub(fault, plan.injections().front(), out);

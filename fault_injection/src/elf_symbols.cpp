@@ -1,6 +1,7 @@
 #include "ftsim/fault_injection/elf_symbols.h"
 
 #include <cxxabi.h>
+#include <sys/stat.h>
 #include <elf.h>
 #include <unistd.h>
 
@@ -10,6 +11,9 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <mutex>
+#include <tuple>
 #include <memory>
 #include <sstream>
 
@@ -168,6 +172,21 @@ std::vector<std::uint64_t> arithmeticOpcodeBits(std::span<const std::uint8_t> co
 }
 
 std::vector<CodeFunction> jobCodeFunctions(const std::string& elf_path) {
+  // Campaigns ask for every code and register fault; parsing the symbol
+  // table of the worker executable costs milliseconds. Cached by the file's
+  // identity (device, inode, size, modification time): a rebuilt binary is
+  // read again.
+  struct stat st {};
+  if (::stat(elf_path.c_str(), &st) != 0)
+    throw InputError(elf_path + ": " + std::strerror(errno));
+  const auto key = std::make_tuple(st.st_dev, st.st_ino, st.st_size, st.st_mtim.tv_sec,
+                                   st.st_mtim.tv_nsec);
+  static std::mutex mutex;
+  static std::map<decltype(key), std::vector<CodeFunction>> cache;
+  {
+    std::lock_guard lock(mutex);
+    if (const auto it = cache.find(key); it != cache.end()) return it->second;
+  }
   std::vector<CodeFunction> all = functionSymbols(elf_path);
   std::erase_if(all, [](const CodeFunction& fn) { return !isJobCode(fn.name); });
   std::sort(all.begin(), all.end(), [](const CodeFunction& a, const CodeFunction& b) {
@@ -177,7 +196,8 @@ std::vector<CodeFunction> jobCodeFunctions(const std::string& elf_path) {
       std::unique(all.begin(), all.end(),
                   [](const CodeFunction& a, const CodeFunction& b) { return a.name == b.name; }),
       all.end());
-  return all;
+  std::lock_guard lock(mutex);
+  return cache.emplace(key, std::move(all)).first->second;
 }
 
 std::vector<MappedRange> exeMappings(pid_t pid) {

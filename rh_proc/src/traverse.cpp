@@ -91,6 +91,28 @@ std::string implausible(const nav::GestaltOutput& o, const nav::GestaltParams& g
   return {};
 }
 
+PointFilterCounts filterRangePoints(const TraverseParams& params, double rover_length,
+                                    double rover_width, const Eigen::Vector3f& at,
+                                    const std::vector<Eigen::Vector3f>& points,
+                                    std::vector<Eigen::Vector3f>& out) {
+  PointFilterCounts n;
+  const double mx = 0.5 * rover_length + params.self_mask_margin;
+  const double my = 0.5 * rover_width + params.self_mask_margin;
+  const bool mask = params.self_mask_margin >= 0;
+  const double r2 = params.max_point_range * params.max_point_range;
+  out.reserve(out.size() + points.size());
+  for (const Eigen::Vector3f& q : points) {
+    if (mask && std::abs(q.x()) <= mx && std::abs(q.y()) <= my) {
+      ++n.self_masked;
+    } else if (params.max_point_range > 0 && (q - at).squaredNorm() > r2) {
+      ++n.out_of_range;
+    } else {
+      out.push_back(q);
+    }
+  }
+  return n;
+}
+
 InProcessComputer::InProcessComputer(std::string master)
     : runner_(std::move(master)), policy_(masterOnly(), runner_) {}
 
@@ -181,22 +203,11 @@ struct Traverse::State {
   // the range limit of the pair (see TraverseParams). Appends to `out`.
   void filterPoints(const coproc::StereoJobResult& r, const AcquiredPair& pair, CycleRecord& rec,
                     std::vector<Eigen::Vector3f>& out) const {
-    const double mx = 0.5 * setup.rover_length + params.self_mask_margin;
-    const double my = 0.5 * setup.rover_width + params.self_mask_margin;
-    const bool mask = params.self_mask_margin >= 0;
-    const Eigen::Vector3f& at = pair.position;
-    const double r2 = params.max_point_range * params.max_point_range;
     rec.stereo_points += r.points.size();
-    out.reserve(out.size() + r.points.size());
-    for (const Eigen::Vector3f& q : r.points) {
-      if (mask && std::abs(q.x()) <= mx && std::abs(q.y()) <= my) {
-        ++rec.points_self_masked;
-      } else if (params.max_point_range > 0 && (q - at).squaredNorm() > r2) {
-        ++rec.points_out_of_range;
-      } else {
-        out.push_back(q);
-      }
-    }
+    const PointFilterCounts n = filterRangePoints(params, setup.rover_length, setup.rover_width,
+                                                  pair.position, r.points, out);
+    rec.points_self_masked += n.self_masked;
+    rec.points_out_of_range += n.out_of_range;
     rec.gestalt_points = out.size();
   }
 

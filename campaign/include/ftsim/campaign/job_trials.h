@@ -87,6 +87,12 @@ class JobReplayer {
   /// and judges it. Throws InputError when the golden run has no such job.
   JobTrial run(const fault_injection::Fault& fault);
 
+  /// Runs golden job `index` again for real under the policy, without a
+  /// fault and without serving anything from the golden run: what the job
+  /// itself costs (the benchmark's fault-free peer). Returns whether the
+  /// accepted answer equals the golden one.
+  bool runFaultFree(std::size_t index);
+
   /// Workers restarted for scrubbing so far (for logs and benchmarks).
   int restarts() const;
 

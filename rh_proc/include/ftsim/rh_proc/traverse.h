@@ -110,6 +110,18 @@ std::string implausible(const coproc::StereoJobResult& r);
 std::string implausible(const nav::GestaltOutput& o, const nav::GestaltParams& gestalt,
                         const nav::MapState& map_in);
 
+/// What the master's range-point filter in front of GESTALT dropped.
+struct PointFilterCounts {
+  std::size_t self_masked = 0, out_of_range = 0;
+};
+/// The master's range-point filter (TraverseParams: the self mask over a
+/// rover of `rover_length` × `rover_width` [m], and max-point-range from the
+/// pair's position [m, rover frame]): appends the points it keeps to `out`.
+PointFilterCounts filterRangePoints(const TraverseParams& params, double rover_length,
+                                    double rover_width, const Eigen::Vector3f& pair_position,
+                                    const std::vector<Eigen::Vector3f>& points,
+                                    std::vector<Eigen::Vector3f>& out);
+
 /// Runs one job on the mission clock and says which result to trust (see
 /// redundancy.h).
 class JobComputer {
