@@ -148,7 +148,8 @@ int main(int argc, char** argv) {
     t0 = std::chrono::steady_clock::now();
     experiments::RunOptions full;
     full.fast_forward = false;
-    for (int k = 0; k < o.traverses; ++k) experiments::runWithFaults(arch, inputs, {}, in.inject, {}, full);
+    for (int k = 0; k < o.traverses; ++k)
+      experiments::runWithFaults(arch, inputs, {}, in.inject, {}, full);
     const double trav_clean_s = secondsSince(t0);
 
     const double job_rate = static_cast<double>(done) / campaign_s;
@@ -179,17 +180,15 @@ int main(int argc, char** argv) {
       std::printf("campaign_rate: %s, %d cores, golden runs %.1f s (before timing)\n",
                   o.architecture.c_str(), cores, golden_s);
       std::printf("%-34s %12s %12s\n", "case", "rate", "unit");
-      std::printf("%-34s %12.1f %12s  (target >= 200 /s: %s)\n",
-                  "job_campaign (all cores, SQLite)", job_rate, "jobs/s",
-                  job_rate >= 200 ? "met" : "NOT met");
+      std::printf("%-34s %12.1f %12s  (target >= 200 /s: %s)\n", "job_campaign (all cores, SQLite)",
+                  job_rate, "jobs/s", job_rate >= 200 ? "met" : "NOT met");
       std::printf("%-34s %12.1f %12s\n", "job_one_process injected", one_rate, "jobs/s");
       std::printf("%-34s %12.1f %12s  (%d of %d equal golden)\n", "job_one_process fault-free",
                   clean_rate, "jobs/s", equal, o.trials);
       std::printf("%-34s %12.2f %12s\n", "  injected / fault-free", one_rate / clean_rate, "");
       std::printf("%-34s %12.1f %12s  (%zu upsets drawn)\n", "traverse injected (replayed)",
                   trav_rate, "/min", upsets);
-      std::printf("%-34s %12.1f %12s\n", "traverse fault-free (full run)", trav_clean_rate,
-                  "/min");
+      std::printf("%-34s %12.1f %12s\n", "traverse fault-free (full run)", trav_clean_rate, "/min");
     }
   } catch (const std::exception& e) {
     std::cerr << "campaign_rate: " << e.what() << "\n";

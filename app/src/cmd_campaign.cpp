@@ -107,10 +107,11 @@ int runCampaignCmd(const CommandContext& ctx) {
   const bool rank0 = !underMpi() || (rank && std::string(rank) == "0");
   const bool tty = ::isatty(2) && !ctx.json;
   if (rank0 && !ctx.json)
-    spdlog::info("campaign {}: seed {}, {} trials planned ({} job-level and {} traverse-level "
-                 "per architecture and scenario), database {}",
-                 in.params.name, in.params.seed, planTrials(in).size(), in.params.jobTrialsEach(),
-                 in.params.traverse_trials, db);
+    spdlog::info(
+        "campaign {}: seed {}, {} trials planned ({} job-level and {} traverse-level "
+        "per architecture and scenario), database {}",
+        in.params.name, in.params.seed, planTrials(in).size(), in.params.jobTrialsEach(),
+        in.params.traverse_trials, db);
   CampaignRunOptions opt;
   opt.db_path = db;
   if (ctx.vm.count("max-trials")) opt.max_trials = ctx.vm["max-trials"].as<std::uint64_t>();
@@ -120,8 +121,7 @@ int runCampaignCmd(const CommandContext& ctx) {
       const double left = static_cast<double>(p.planned - p.done_before - p.done);
       std::fprintf(stderr, "\rcampaign: %llu/%llu trials, %.1f/s, ETA %.0f s   ",
                    static_cast<unsigned long long>(p.done_before + p.done),
-                   static_cast<unsigned long long>(p.planned), rate,
-                   rate > 0 ? left / rate : 0.0);
+                   static_cast<unsigned long long>(p.planned), rate, rate > 0 ? left / rate : 0.0);
       std::fflush(stderr);
     };
   const std::uint64_t done = runCampaign(in, opt);

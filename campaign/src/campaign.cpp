@@ -335,12 +335,13 @@ namespace {
 //                         "Q"                   no more trials: exit
 std::string goldenDigestText(const std::vector<GoldenRow>& rows) {
   std::string s;
-  for (const GoldenRow& g : rows) s += g.architecture + "@" + g.scenario + "=" + g.records_digest + ";";
+  for (const GoldenRow& g : rows)
+    s += g.architecture + "@" + g.scenario + "=" + g.records_digest + ";";
   return s;
 }
 
-void runnerLoop(CoordinatorLink& link, const CampaignInputs& in,
-                const std::vector<TrialSpec>& plan, const std::vector<GoldenRow>& golden) {
+void runnerLoop(CoordinatorLink& link, const CampaignInputs& in, const std::vector<TrialSpec>& plan,
+                const std::vector<GoldenRow>& golden) {
   try {
     TrialRunner runner(in);
     link.send("H " + goldenDigestText(golden));
@@ -384,7 +385,7 @@ std::uint64_t coordinate(RunnerLink& link, Store& store, const std::vector<Trial
   };
   while (!live.empty()) {
     auto [r, m] = link.receive();
-    if (m.empty()) {  // the runner is gone
+    if (m.empty()) {                 // the runner is gone
       if (!live.count(r)) continue;  // as it was told to
       if (failure.empty())
         failure = "runner " + std::to_string(r) + " ended unexpectedly: " + link.goneWhy(r);

@@ -94,7 +94,7 @@ struct JobReplayer::Impl {
   std::unique_ptr<rh_proc::PoolRunner> pool_runner;
   std::unique_ptr<rh_proc::MasterRunner> master_runner;
   std::unique_ptr<fault_injection::PoolWorkerSide> worker_side;
-  std::vector<pid_t> pids;  // of each slot's worker after its warm-up
+  std::vector<pid_t> pids;                          // of each slot's worker after its warm-up
   std::map<std::size_t, nav::MapState> input_maps;  // GESTALT jobs' input maps, by job
   int restarts = 0;
 
@@ -220,7 +220,8 @@ struct JobReplayer::Impl {
   bool arcAsGolden(const Fault& f) {
     experiments::RunOptions cut;
     cut.cycles = f.cycle + 1;
-    const experiments::FaultRunResult r = experiments::runWithFaults(arch, in, {f}, inject, {}, cut);
+    const experiments::FaultRunResult r =
+        experiments::runWithFaults(arch, in, {f}, inject, {}, cut);
     const auto c = static_cast<std::size_t>(f.cycle);
     if (c >= r.records.size() || c >= golden->records.size()) return false;
     const CycleRecord& a = r.records[c];
@@ -240,7 +241,8 @@ struct JobReplayer::Impl {
       } else if (hit && injection.status == fault_injection::InjectionStatus::kApplied &&
                  f.target == FaultTarget::kCode) {
         // The same bit flipped again: the code as it was.
-        const fault_injection::CodeInjection back = fault_injection::injectCodeBit(pool->pid(slot), f);
+        const fault_injection::CodeInjection back =
+            fault_injection::injectCodeBit(pool->pid(slot), f);
         if (back.status != fault_injection::TraceStatus::kApplied) {
           pool->restartWorker(slot);
           ++restarts;
@@ -280,15 +282,16 @@ const std::vector<GoldenJob>& goldenJobs(const ArchitectureParams& arch, const R
   };
   seams.camera = [&](rh_proc::CameraPort& cameras,
                      const rh_proc::GroundTruthPort& truth) -> rh_proc::CameraPort& {
-    camera = std::make_unique<experiments::ReplayCameraPort>(cameras, truth, golden.replay->pairs());
+    camera =
+        std::make_unique<experiments::ReplayCameraPort>(cameras, truth, golden.replay->pairs());
     return *camera;
   };
   const std::vector<CycleRecord> again =
       experiments::runArchitecture(arch, in.throughput, in.world, in.gestalt, in.traverse,
                                    in.supervision, nullptr, in.tolerance, seams);
-  FTSIM_CHECK(experiments::modelledRecordText(again) ==
-                  experiments::modelledRecordText(golden.records),
-              "a recorded golden traverse equals the golden run");
+  FTSIM_CHECK(
+      experiments::modelledRecordText(again) == experiments::modelledRecordText(golden.records),
+      "a recorded golden traverse equals the golden run");
   return cache.emplace(golden.digest, std::move(jobs)).first->second;
 }
 
@@ -378,8 +381,17 @@ JobTrial JobReplayer::run(const Fault& fault) {
   jr.decision = computer.run(mission, job.kind, *job.body);
   if (jr.decision.accepted) jr.rejected_by_master = s.masterRefusal(at, *jr.decision.accepted);
 
-  // Judged as a one-cycle, one-job run beside the golden cycle's job.
-  CycleRecord g = golden_cycle, f = golden_cycle;
+  // Judged as a one-cycle, one-job run beside the golden cycle's job (the
+  // record's fields judge() reads; its other jobs' results stay behind).
+  CycleRecord g;
+  g.cycle = golden_cycle.cycle;
+  g.chosen = golden_cycle.chosen;
+  g.command = golden_cycle.command;
+  g.safe = golden_cycle.safe;
+  g.state_digest = golden_cycle.state_digest;
+  g.true_before = golden_cycle.true_before;
+  g.true_after = golden_cycle.true_after;
+  CycleRecord f = g;
   g.jobs = {golden_job};
   f.jobs = {std::move(jr)};
   std::vector<fault_injection::Injection> injections = plan.injections();
@@ -397,8 +409,8 @@ JobTrial JobReplayer::run(const Fault& fault) {
   const bool accepted = ran.decision.accepted && ran.rejected_by_master.empty();
   if (!accepted) {
     out.arc_as_golden = false;
-  } else if (golden_job.decision.accepted &&
-             voter::digest(*ran.decision.accepted) == voter::digest(*golden_job.decision.accepted)) {
+  } else if (golden_job.decision.accepted && voter::digest(*ran.decision.accepted) ==
+                                                 voter::digest(*golden_job.decision.accepted)) {
     out.arc_as_golden = true;
   } else {
     const std::optional<bool> direct = s.directArc(at, *ran.decision.accepted);

@@ -43,7 +43,8 @@ void addRate(JsonLine& j, const std::string& key, const Rate& r) {
 }  // namespace
 
 CampaignSummary summarise(const Store& store, const CampaignParams& params,
-                          const std::string& baseline, const std::vector<std::string>& order_given) {
+                          const std::string& baseline,
+                          const std::vector<std::string>& order_given) {
   CampaignSummary s;
   if (auto c = store.campaign()) s.campaign = *c;
   s.acceleration = params.acceleration;
@@ -86,8 +87,8 @@ CampaignSummary summarise(const Store& store, const CampaignParams& params,
   }
   s.baseline = by.count(baseline) ? baseline : (order.empty() ? "" : order.front());
   for (auto& [name, a] : by)
-    a.speedup = a.compute_s > 0 && by.count(s.baseline) ? by[s.baseline].compute_s / a.compute_s
-                                                        : 0;
+    a.speedup =
+        a.compute_s > 0 && by.count(s.baseline) ? by[s.baseline].compute_s / a.compute_s : 0;
 
   // Trials.
   struct Counts {
@@ -139,8 +140,9 @@ CampaignSummary summarise(const Store& store, const CampaignParams& params,
       a.wrong_arcs_per_1000_sols = scaled(a.wrong_arc, 1000 * per_sol);
       a.sdc_per_1000_sols = scaled(a.sdc, 1000 * per_sol);
       a.due_per_1000_sols = scaled(a.due, 1000 * per_sol);
-      a.wrong_arcs_per_km = scaled(
-          a.wrong_arc, metres_per_cycle > 0 ? a.live_upsets_per_cycle * 1000 / metres_per_cycle : 0);
+      a.wrong_arcs_per_km =
+          scaled(a.wrong_arc,
+                 metres_per_cycle > 0 ? a.live_upsets_per_cycle * 1000 / metres_per_cycle : 0);
       a.lost_s_per_sol = per_sol * a.mean_recovery_s;
       const double wrong_per_sol = a.wrong_arc.ci.estimate * per_sol;
       a.sols_between_wrong_arcs =
@@ -170,27 +172,28 @@ CampaignSummary summarise(const Store& store, const CampaignParams& params,
 }
 
 std::string summaryMarkdown(const CampaignSummary& s) {
-  std::string md = fmt(
-      "Campaign **%s** (seed %llu), %.0f%% intervals; per 1 000 sols of %.3g h driving at the "
-      "natural upset rate. Speed-up: modelled compute per cycle against %s.\n\n",
-      s.campaign.name.c_str(), static_cast<unsigned long long>(s.campaign.seed),
-      100 * s.confidence, s.drive_hours_per_sol, s.baseline.c_str());
+  std::string md =
+      fmt("Campaign **%s** (seed %llu), %.0f%% intervals; per 1 000 sols of %.3g h driving at the "
+          "natural upset rate. Speed-up: modelled compute per cycle against %s.\n\n",
+          s.campaign.name.c_str(), static_cast<unsigned long long>(s.campaign.seed),
+          100 * s.confidence, s.drive_hours_per_sol, s.baseline.c_str());
   md +=
       "| architecture | speed-up | cycles/h | m/h | job trials | wrong arcs /1000 sols | "
       "hazards entered /1000 sols | DUEs /1000 sols | traverses | P(2 upsets/cycle) x accel |\n"
       "|---|---:|---:|---:|---:|---|---|---|---:|---:|\n";
   for (const ArchitectureSummary& a : s.architectures)
-    md += fmt("| %s | %.2f | %.1f | %.1f | %llu | %s | %s | %s | %llu | %.2e |\n",
-              a.architecture.c_str(), a.speedup, a.cycles_per_hour, a.metres_per_hour,
-              static_cast<unsigned long long>(a.job_trials),
-              withInterval(a.wrong_arcs_per_1000_sols).c_str(),
-              a.hazards_measured ? withInterval(a.hazards_per_1000_sols).c_str()
-                                 : "n/a (no upset drawn)",
-              withInterval(a.due_per_1000_sols).c_str(),
-              static_cast<unsigned long long>(a.traverse_trials), a.p_two_per_cycle_accelerated);
-  md += "\nPer upset that hits a live job (job-level trials):\n\n"
-        "| architecture | outcomes | P(sdc) | P(wrong arc) | P(due) | lost s/sol |\n"
-        "|---|---|---|---|---|---:|\n";
+    md += fmt(
+        "| %s | %.2f | %.1f | %.1f | %llu | %s | %s | %s | %llu | %.2e |\n", a.architecture.c_str(),
+        a.speedup, a.cycles_per_hour, a.metres_per_hour,
+        static_cast<unsigned long long>(a.job_trials),
+        withInterval(a.wrong_arcs_per_1000_sols).c_str(),
+        a.hazards_measured ? withInterval(a.hazards_per_1000_sols).c_str() : "n/a (no upset drawn)",
+        withInterval(a.due_per_1000_sols).c_str(),
+        static_cast<unsigned long long>(a.traverse_trials), a.p_two_per_cycle_accelerated);
+  md +=
+      "\nPer upset that hits a live job (job-level trials):\n\n"
+      "| architecture | outcomes | P(sdc) | P(wrong arc) | P(due) | lost s/sol |\n"
+      "|---|---|---|---|---|---:|\n";
   for (const ArchitectureSummary& a : s.architectures) {
     std::string oc;
     for (const auto& [k, v] : a.job_outcomes)
@@ -213,15 +216,15 @@ std::string summaryCsv(const CampaignSummary& s) {
       "due_per_1000_sols,due_per_1000_sols_low,due_per_1000_sols_high,"
       "p_two_upsets_per_cycle_accelerated\n";
   for (const ArchitectureSummary& a : s.architectures)
-    csv += fmt("%s,%.6g,%.6g,%.6g,%llu,%llu,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n",
-               a.architecture.c_str(), a.speedup, a.cycles_per_hour, a.metres_per_hour,
-               static_cast<unsigned long long>(a.job_trials),
-               static_cast<unsigned long long>(a.traverse_trials),
-               a.wrong_arcs_per_1000_sols.estimate, a.wrong_arcs_per_1000_sols.low,
-               a.wrong_arcs_per_1000_sols.high, a.hazards_per_1000_sols.estimate,
-               a.hazards_per_1000_sols.low, a.hazards_per_1000_sols.high,
-               a.due_per_1000_sols.estimate, a.due_per_1000_sols.low, a.due_per_1000_sols.high,
-               a.p_two_per_cycle_accelerated);
+    csv +=
+        fmt("%s,%.6g,%.6g,%.6g,%llu,%llu,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n",
+            a.architecture.c_str(), a.speedup, a.cycles_per_hour, a.metres_per_hour,
+            static_cast<unsigned long long>(a.job_trials),
+            static_cast<unsigned long long>(a.traverse_trials), a.wrong_arcs_per_1000_sols.estimate,
+            a.wrong_arcs_per_1000_sols.low, a.wrong_arcs_per_1000_sols.high,
+            a.hazards_per_1000_sols.estimate, a.hazards_per_1000_sols.low,
+            a.hazards_per_1000_sols.high, a.due_per_1000_sols.estimate, a.due_per_1000_sols.low,
+            a.due_per_1000_sols.high, a.p_two_per_cycle_accelerated);
   return csv;
 }
 

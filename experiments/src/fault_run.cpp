@@ -170,8 +170,8 @@ FaultRunResult runWithFaults(const ArchitectureParams& arch, const RunInputs& in
   seams.summary = &out.summary;
   ThroughputParams throughput = in.throughput;
   if (options.cycles > 0) throughput.cycles = std::min(options.cycles, throughput.cycles);
-  out.records = runArchitecture(arch, throughput, in.world, in.gestalt, in.traverse,
-                                in.supervision, nullptr, in.tolerance, seams);
+  out.records = runArchitecture(arch, throughput, in.world, in.gestalt, in.traverse, in.supervision,
+                                nullptr, in.tolerance, seams);
   if (replayer) out.replay = replayer->stats();
   if (camera) {
     out.replay.pair_hits = camera->hits();
@@ -215,8 +215,8 @@ std::vector<DrawnFault> drawForRun(const ArchitectureParams& arch, const RunInpu
   return drawFaults(drawInputFor(arch, in, env, acceleration, seed));
 }
 
-DrawInput drawInputFor(const ArchitectureParams& arch, const RunInputs& in,
-                       const Environment& env, double acceleration, std::uint64_t seed) {
+DrawInput drawInputFor(const ArchitectureParams& arch, const RunInputs& in, const Environment& env,
+                       double acceleration, std::uint64_t seed) {
   const GoldenRun& g = goldenRun(arch, in);
   const std::string& dir = in.throughput.processors_dir;
   DrawInput d;

@@ -381,7 +381,6 @@ std::vector<DrawnFault> drawFaults(const DrawInput& in) {
   return out;
 }
 
-
 namespace {
 
 // Busy spans per device (index 0 = master: the union of every execution's
@@ -400,9 +399,8 @@ std::vector<std::vector<BusySpan>> busySpans(const DrawInput& in) {
     all.push_back(&e);
     if (e.slot >= 0) spans[1 + static_cast<std::size_t>(e.slot)].push_back({&e, e.start, e.end});
   }
-  std::stable_sort(all.begin(), all.end(), [](const auto* a, const auto* b) {
-    return a->start < b->start;
-  });
+  std::stable_sort(all.begin(), all.end(),
+                   [](const auto* a, const auto* b) { return a->start < b->start; });
   // The master's I/O buffer holds a body from the earliest started job in
   // flight: the union, each piece credited to that job (as runningAt does).
   Tick covered;
@@ -456,7 +454,8 @@ DrawnFault drawLiveFault(const DrawInput& in, std::uint64_t seed,
     at -= len;
   }
   const Tick length = span->end - span->start;
-  const Tick t = span->start + timing::min(Tick::fromSeconds(at), length - Tick::fromNanoseconds(1));
+  const Tick t =
+      span->start + timing::min(Tick::fromSeconds(at), length - Tick::fromNanoseconds(1));
   const ScheduledExecution& e = *span->execution;
   DrawnFault d;
   d.device = static_cast<int>(device);
@@ -467,8 +466,8 @@ DrawnFault drawLiveFault(const DrawInput& in, std::uint64_t seed,
     d.fault.cycle = e.cycle;
     d.fault.job = e.job;
     d.fault.job_index = e.job_index;
-    d.why = "master (" + in.master.processor + "): I/O buffer upset holding the body of " +
-            jobText(e);
+    d.why =
+        "master (" + in.master.processor + "): I/O buffer upset holding the body of " + jobText(e);
   } else {
     const Susceptibility& part = in.coprocessors[device - 1];
     const CategoryArray w = mix ? *mix : categoryWeights(part);

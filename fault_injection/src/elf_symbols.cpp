@@ -1,8 +1,8 @@
 #include "ftsim/fault_injection/elf_symbols.h"
 
 #include <cxxabi.h>
-#include <sys/stat.h>
 #include <elf.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -12,10 +12,10 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <mutex>
-#include <tuple>
 #include <memory>
+#include <mutex>
 #include <sstream>
+#include <tuple>
 
 #include "ftsim/base/errors.h"
 
@@ -177,10 +177,9 @@ std::vector<CodeFunction> jobCodeFunctions(const std::string& elf_path) {
   // identity (device, inode, size, modification time): a rebuilt binary is
   // read again.
   struct stat st {};
-  if (::stat(elf_path.c_str(), &st) != 0)
-    throw InputError(elf_path + ": " + std::strerror(errno));
-  const auto key = std::make_tuple(st.st_dev, st.st_ino, st.st_size, st.st_mtim.tv_sec,
-                                   st.st_mtim.tv_nsec);
+  if (::stat(elf_path.c_str(), &st) != 0) throw InputError(elf_path + ": " + std::strerror(errno));
+  const auto key =
+      std::make_tuple(st.st_dev, st.st_ino, st.st_size, st.st_mtim.tv_sec, st.st_mtim.tv_nsec);
   static std::mutex mutex;
   static std::map<decltype(key), std::vector<CodeFunction>> cache;
   {

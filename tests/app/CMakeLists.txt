@@ -3,6 +3,7 @@ ftsim_test(test_app_config
     test_config.cpp
     test_cli.cpp
     test_cmd_inject.cpp
+    test_cmd_campaign.cpp
   DEPS ftsim::app)
 add_dependencies(test_app_config ftsim-coproc ftsim-coproc-fi)
 # End-to-end runs of the real binary (pipes and exit codes).

@@ -47,8 +47,8 @@ CampaignInputs tinyInputs(const std::vector<std::string>& sets = {}) {
 }
 
 std::string scratch(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("ftsim_campaign_" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("ftsim_campaign_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const std::string path = (dir / name).string();
   for (const char* ext : {"", "-wal", "-shm"}) std::filesystem::remove(path + ext);
@@ -277,6 +277,9 @@ TEST(Campaign, KilledAtRandomPointsItResumesToTheResultsOfAnUninterruptedRun) {
   const CampaignInputs one = tinyInputs({"campaign.jobs=1"});
   const CampaignInputs two = tinyInputs({"campaign.jobs=2"});
   const std::size_t planned = planTrials(one).size();
+  // The golden runs once, here: every campaign child forked below inherits
+  // them (as forked runners inherit the coordinator's).
+  goldenRows(one);
 
   const std::string clean = scratch("clean.sqlite");
   {

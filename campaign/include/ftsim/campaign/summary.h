@@ -46,7 +46,7 @@ struct ArchitectureSummary {
   // Job-level.
   std::uint64_t job_trials = 0;
   std::vector<std::pair<std::string, std::uint64_t>> job_outcomes;  ///< class → count
-  Rate sdc, due, wrong_arc;  ///< per live upset
+  Rate sdc, due, wrong_arc;                                         ///< per live upset
   double mean_recovery_s = 0;
   Extrapolated wrong_arcs_per_1000_sols, sdc_per_1000_sols, due_per_1000_sols;
   Extrapolated wrong_arcs_per_km;
@@ -61,8 +61,8 @@ struct ArchitectureSummary {
   Extrapolated hazards_per_1000_sols;
   /// False when no traverse drew an upset (no traverse-level estimate).
   bool hazards_measured = false;
-  double mean_time_lost_s = 0;     ///< [s] per traverse
-  double reconverged_share = 0;    ///< of traverses whose state left the golden one
+  double mean_time_lost_s = 0;   ///< [s] per traverse
+  double reconverged_share = 0;  ///< of traverses whose state left the golden one
   double p_two_per_cycle_accelerated = 0, p_two_per_cycle_natural = 0;
 };
 
@@ -79,8 +79,7 @@ struct CampaignSummary {
 /// campaign's, the first); `order` the order of the rows (others follow,
 /// by name).
 CampaignSummary summarise(const Store& store, const struct CampaignParams& params,
-                          const std::string& baseline,
-                          const std::vector<std::string>& order = {});
+                          const std::string& baseline, const std::vector<std::string>& order = {});
 
 /// The main table, as Markdown and as CSV.
 std::string summaryMarkdown(const CampaignSummary& s);
