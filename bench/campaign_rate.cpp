@@ -21,6 +21,8 @@
 //                     job) without faults, per minute.
 //
 // Golden runs are computed before timing (a campaign does that once).
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -85,6 +87,8 @@ int main(int argc, char** argv) {
       return usage("unknown option '" + a + "'");
     }
   }
+  // Logs (lost workers, …) go to stderr: stdout is the table or JSON Lines.
+  spdlog::set_default_logger(spdlog::stderr_color_mt("campaign_rate"));
   // Paths in the configs are relative to the source tree.
   std::filesystem::current_path(FTSIM_SOURCE_DIR);
   try {
