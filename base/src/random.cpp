@@ -9,6 +9,8 @@ namespace {
 
 constexpr int kCells = 4096;
 
+}  // namespace
+
 // Φ⁻¹(p): Acklam's rational approximation, refined by one Halley step.
 double inverseNormal(double p) {
   static constexpr double a[] = {-3.969683028665376e+01, 2.209460984245205e+02,
@@ -40,8 +42,6 @@ double inverseNormal(double p) {
   const double u = e * std::sqrt(2 * 3.14159265358979323846) * std::exp(x * x / 2);
   return x - u / (1 + x * u / 2);
 }
-
-}  // namespace
 
 float normalFromBits(std::uint32_t bits) {
   static const std::array<float, kCells + 1> table = [] {

@@ -54,6 +54,10 @@ constexpr double unitFromBits(std::uint64_t bits) {
   return static_cast<double>(bits >> 11) * 0x1.0p-53;
 }
 
+/// Φ⁻¹(p) for p in (0, 1): Acklam's rational approximation refined by one
+/// Halley step (about machine precision). Pure.
+double inverseNormal(double p);
+
 /// A seeded source of uniform and normal variates (std::mt19937_64 inside).
 class Rng {
  public:
