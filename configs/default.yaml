@@ -174,3 +174,17 @@ tolerance:                # tolerant agreement of replicas (architectures with t
 inject:                   # traverses with faults (ftsim inject)
   edac: true              # the master's memory corrects single-bit upsets (EDAC); false: they persist
   coproc-fi: ""           # the worker with the fault agent; "" = ftsim-coproc-fi beside ftsim
+campaign:                 # fault campaigns (ftsim campaign; configs/campaigns/)
+  name: default           # campaign label, stored with its results
+  seed: 1                 # seed every trial's own seed is drawn from
+  environment: mars-surface  # radiation environment (configs/environments/NAME.yaml or a file)
+  acceleration: 400       # traverse-level upset-rate multiplier (keep P(two upsets in a cycle) small)
+  architectures: []       # names from throughput.architectures to compare; empty = all of them
+  scenarios: []           # scenario files; empty = throughput.scenario
+  targets: natural        # job-level upsets on co-processors: natural, or category=weight,... (register, data, code, persistent, link, interrupt)
+  job-trials: 0           # job-level trials per architecture and scenario; 0 = sized by margin
+  margin: 0.05            # wanted margin of error of job-level proportions (Leveugle 2009: 384 trials)
+  confidence: 0.95        # confidence of margin and intervals
+  traverse-trials: 4      # faulty traverses per architecture and scenario
+  jobs: 0                 # runner processes on this machine; 0 = one per core
+  drive-hours-per-sol: 4  # [h] driving per sol, for rates per sol
