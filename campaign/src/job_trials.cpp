@@ -232,6 +232,9 @@ struct JobReplayer::Impl {
   void scrub(const Fault& f, const fault_injection::Injection& injection, JobTrial& out) {
     if (!pool) return;
     for (int slot = 0; slot < pool->size(); ++slot) {
+      // An arm whose frame never went (its worker lost first) must not
+      // reach the next trial's job.
+      armer.disarm(slot);
       const bool hit = injection.slot == slot && workerSide(f);
       if (pool->pid(slot) != pids[static_cast<std::size_t>(slot)]) {
         // Lost and replaced during the trial (crash, hang, frame, restart

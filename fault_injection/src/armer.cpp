@@ -219,6 +219,14 @@ bool FaultArmer::armed(int slot) const {
   return it != state_->slots.end() && (it->second.pending || it->second.result_flip);
 }
 
+void FaultArmer::disarm(int slot) {
+  const auto it = state_->slots.find(slot);
+  if (it == state_->slots.end()) return;
+  it->second.pending.reset();
+  it->second.result_flip.reset();
+  it->second.report.reset();
+}
+
 std::optional<FaultReport> FaultArmer::takeReport(int slot) {
   const auto it = state_->slots.find(slot);
   if (it == state_->slots.end()) return std::nullopt;

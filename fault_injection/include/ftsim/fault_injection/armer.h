@@ -66,6 +66,10 @@ class FaultArmer {
   /// frame arm for its result.
   bool armed(int slot) const;
 
+  /// Drops whatever waits for `slot` (an arm, a result flip, a report): a
+  /// campaign's next trial must not meet what the last one left armed.
+  void disarm(int slot);
+
   /// The slot's last report, taken (nullopt when there is none).
   std::optional<FaultReport> takeReport(int slot);
 
