@@ -6,14 +6,20 @@
 // Thread-safe: a failing check writes one line to stderr and aborts.
 #pragma once
 
+#include <unistd.h>
+
+#include <cerrno>  // program_invocation_short_name (glibc)
 #include <cstdio>
 #include <cstdlib>
 
 namespace ftsim::detail {
 [[noreturn]] inline void checkFailed(const char* expr, const char* msg, const char* file,
                                      int line) {
-  std::fprintf(stderr, "ftsim: internal error (bug): %s:%d: check '%s' failed%s%s\n", file, line,
-               expr, msg[0] ? ": " : "", msg);
+  // Named by program and pid: a worker hit by an injected fault may fail a
+  // check (a modelled crash), which must not read as the master's bug.
+  std::fprintf(stderr, "%s[%d]: internal error (bug): %s:%d: check '%s' failed%s%s\n",
+               program_invocation_short_name, static_cast<int>(::getpid()), file, line, expr,
+               msg[0] ? ": " : "", msg);
   std::abort();
 }
 }  // namespace ftsim::detail
