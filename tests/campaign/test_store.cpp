@@ -417,7 +417,7 @@ TEST(StoreDeathTest, StoringAnIndexTwiceIsABug) {
 
 // --------------------------------------------------------------- kill -9
 
-constexpr std::uint64_t kKillTrials = 400;
+constexpr std::uint64_t kKillTrials = 5000;
 
 // The order a runner would insert the plan in: shuffled, seeded.
 std::vector<std::uint64_t> planOrder() {
@@ -456,7 +456,7 @@ TEST(Store, SurvivesKill9AtRandomInstants) {
   writerRun(reference, 0, -1);
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::cout << "insert rate: " << static_cast<double>(kKillTrials) / secs
-            << " trials/s (WAL, synchronous=FULL, " << kKillTrials << " trials, "
+            << " trials/s (WAL, synchronous=NORMAL, " << kKillTrials << " trials, "
             << std::filesystem::temp_directory_path() << ")\n";
 
   std::mt19937_64 rng(20240613);
