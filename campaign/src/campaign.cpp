@@ -333,6 +333,12 @@ namespace {
 //                         "E <message>"         the runner failed
 //   coordinator → runner  "T <index>"           run trial index
 //                         "Q"                   no more trials: exit
+std::string oneLine(std::string s) {
+  for (char& c : s)
+    if (c == '\n') c = ' ';
+  return s;
+}
+
 std::string goldenDigestText(const std::vector<GoldenRow>& rows) {
   std::string s;
   for (const GoldenRow& g : rows)
@@ -354,10 +360,7 @@ void runnerLoop(CoordinatorLink& link, const CampaignInputs& in, const std::vect
       link.send("R " + encode(runner.run(plan[index])));
     }
   } catch (const std::exception& e) {
-    std::string msg = e.what();
-    for (char& c : msg)
-      if (c == '\n') c = ' ';
-    link.send("E " + msg);
+    link.send("E " + oneLine(e.what()));
   }
 }
 
@@ -464,18 +467,32 @@ std::uint64_t runCampaign(const CampaignInputs& in, const CampaignRunOptions& op
   if (underMpi()) {
     MpiSession mpi;
     if (mpi.rank() != 0) {
-      const std::vector<GoldenRow> golden = goldenRows(in);
       MpiCoordinatorLink link;
+      std::vector<GoldenRow> golden;
+      try {
+        golden = goldenRows(in);
+      } catch (const std::exception& e) {
+        link.send("E " + oneLine(e.what()));  // rank 0 stops the others
+        return 0;
+      }
       runnerLoop(link, in, plan, golden);
       return 0;
     }
-    Store store = Store::open(options.db_path);
-    std::uint64_t done_before = 0;
-    std::deque<std::uint64_t> todo = beginCampaign(store, in, plan, done_before);
-    const std::vector<GoldenRow> golden = goldenRows(in);
-    for (const GoldenRow& g : golden) store.putGolden(g);
-    MpiRunnerLink link(mpi.size() - 1);
-    return coordinate(link, store, plan, golden, std::move(todo), options, done_before);
+    // Rank 0 failing must not leave the other ranks waiting for it: say
+    // why, then end the whole job (exit code 2 for bad input).
+    try {
+      Store store = Store::open(options.db_path);
+      std::uint64_t done_before = 0;
+      std::deque<std::uint64_t> todo = beginCampaign(store, in, plan, done_before);
+      const std::vector<GoldenRow> golden = goldenRows(in);
+      for (const GoldenRow& g : golden) store.putGolden(g);
+      MpiRunnerLink link(mpi.size() - 1);
+      return coordinate(link, store, plan, golden, std::move(todo), options, done_before);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "ftsim: campaign stopped on rank 0: %s\n", e.what());
+      std::fflush(stderr);
+      mpi.abort(dynamic_cast<const InputError*>(&e) ? 2 : 1);
+    }
   }
 
   Store store = Store::open(options.db_path);

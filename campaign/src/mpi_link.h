@@ -20,6 +20,8 @@ class MpiSession {
   MpiSession(const MpiSession&) = delete;
   MpiSession& operator=(const MpiSession&) = delete;
   int rank() const { return rank_; }
+  /// Ends every rank of the job (MPI_Abort) with `code`.
+  [[noreturn]] void abort(int code);
   int size() const { return size_; }
 
  private:
