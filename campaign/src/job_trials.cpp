@@ -8,6 +8,7 @@
 #include "ftsim/coproc/nav_jobs.h"
 #include "ftsim/experiments/replay.h"
 #include "ftsim/experiments/simulated_rover.h"
+#include "ftsim/fault_injection/agent.h"
 #include "ftsim/fault_injection/armer.h"
 #include "ftsim/fault_injection/code_injector.h"
 #include "ftsim/fault_injection/injectors.h"
@@ -315,6 +316,9 @@ JobReplayer::JobReplayer(const ArchitectureParams& arch, const RunInputs& in,
   s.pool = std::make_unique<rh_proc::WorkerPool>(experiments::faultyWorkerPath(inject),
                                                  arch.coprocessors, in.supervision,
                                                  s.armer.channelWrap());
+  // A worker the agent stopped or spun is declared hung at the next
+  // heartbeat (the modelled hang is the mission clock's either way).
+  s.pool->setHangCheck([](int, pid_t pid) { return fault_injection::agentReportsHang(pid); });
   s.pool->start();
   s.pool_runner = std::make_unique<rh_proc::PoolRunner>(*s.pool, arch.master);
   s.worker_side = std::make_unique<fault_injection::PoolWorkerSide>(*s.pool, s.armer);

@@ -8,6 +8,7 @@
 #include "ftsim/base/file_io.h"
 #include "ftsim/base/param_yaml.h"
 #include "ftsim/coproc/nav_jobs.h"
+#include "ftsim/fault_injection/agent.h"
 #include "ftsim/fault_injection/armer.h"
 #include "ftsim/fault_injection/pool_worker_side.h"
 #include "ftsim/fault_injection/susceptibility.h"
@@ -134,7 +135,12 @@ FaultRunResult runWithFaults(const ArchitectureParams& arch, const RunInputs& in
   seams.channel_wrap = armer.channelWrap();
   seams.runner = [&](rh_proc::ReplicaRunner& real,
                      rh_proc::WorkerPool* pool) -> rh_proc::ReplicaRunner& {
-    if (pool) worker = std::make_unique<PoolWorkerSide>(*pool, armer);
+    if (pool) {
+      worker = std::make_unique<PoolWorkerSide>(*pool, armer);
+      // A worker the agent stopped or spun is declared hung at the next
+      // heartbeat, not after the host-side safety nets (same modelled hang).
+      pool->setHangCheck([](int, pid_t pid) { return agentReportsHang(pid); });
+    }
     WorkerSide* side = worker.get();
     rh_proc::ReplicaRunner* inner = &real;
     if (replay) {

@@ -7,6 +7,8 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -131,6 +133,8 @@ class Agent {
     a.outcome = FaultReport{true, std::string(detail::enumName(how)) + " at " + stageBufferName(b)};
     looking_.store(false);
     lock.unlock();  // the I/O thread keeps working while this thread stops, spins or dies
+    if (how == Interrupt::kStop || how == Interrupt::kSpin)
+      ::pthread_setname_np(::pthread_self(), kHangThreadName);
     interrupt(how);
   }
 
@@ -263,6 +267,17 @@ class AgentChannel final : public coproc::ChannelWrapper {
 };
 
 }  // namespace
+
+bool agentReportsHang(pid_t pid) {
+  std::error_code ec;
+  const std::filesystem::path tasks = "/proc/" + std::to_string(pid) + "/task";
+  for (const auto& t : std::filesystem::directory_iterator(tasks, ec)) {
+    std::ifstream comm(t.path() / "comm");
+    std::string name;
+    if (std::getline(comm, name) && name == kHangThreadName) return true;
+  }
+  return false;
+}
 
 bool appliedByAgent(const Fault& f) {
   return (f.target == FaultTarget::kData && f.place == DataPlace::kStage) ||

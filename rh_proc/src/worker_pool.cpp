@@ -116,6 +116,7 @@ bool processStopped(pid_t pid) {
 
 class WorkerPool::Impl {
  public:
+  void setHangCheck(HangCheck check) { hang_check_ = std::move(check); }
   Impl(std::string coproc_path, std::vector<std::string> processors, SupervisionParams params,
        ChannelWrap wrap)
       : coproc_path_(std::move(coproc_path)),
@@ -591,6 +592,8 @@ class WorkerPool::Impl {
     s.heartbeat.async_wait([this, slot, gen](const boost::system::error_code& ec) {
       Slot& sl = *slots_[slot];
       if (ec || !running_ || sl.generation != gen || sl.state != State::kReady) return;
+      if (hang_check_ && sl.pid > 0 && hang_check_(slot, sl.pid))
+        return declareLost(slot, LossCause::kHung, "its fault injector reports it hung");
       if (sl.heartbeats_unanswered >= params_.heartbeat_misses)
         return declareLost(slot, LossCause::kHung,
                            std::to_string(sl.heartbeats_unanswered) + " heartbeats unanswered");
@@ -730,6 +733,7 @@ class WorkerPool::Impl {
   std::string coproc_path_;
   SupervisionParams params_;
   ChannelWrap wrap_;
+  HangCheck hang_check_;
   asio::signal_set sigchld_;
   tcp::resolver resolver_;
   std::string rundir_;
@@ -760,6 +764,7 @@ std::vector<JobOutcome> WorkerPool::run(std::vector<JobRequest> jobs) {
   return impl_->run(std::move(jobs));
 }
 void WorkerPool::restartWorker(int slot) { impl_->restartWorker(slot); }
+void WorkerPool::setHangCheck(HangCheck check) { impl_->setHangCheck(std::move(check)); }
 int WorkerPool::size() const { return impl_->size(); }
 pid_t WorkerPool::pid(int slot) const { return impl_->pid(slot); }
 std::int64_t WorkerPool::remotePid(int slot) const { return impl_->remotePid(slot); }

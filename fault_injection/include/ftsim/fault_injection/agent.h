@@ -27,7 +27,10 @@
 //       file); kill — SIGKILL to the process; stop — SIGSTOP to the process
 //       (heartbeats stop too); spin — the job thread spins for ever while the
 //       I/O thread still answers heartbeats. Boundary never reached → not
-//       applied.
+//       applied. Before it stops or spins, the job thread takes the name
+//       kHangThreadName: the master's pool sees it (agentReportsHang, the
+//       pool's HangCheck) at its next heartbeat instead of waiting out its
+//       host-side safety nets.
 // Every other target (input / output data, drop, delay, register, code,
 // master-*) is applied master-side or by ptrace: the agent reports it not
 // applied ("not a worker-side target"). The agent does not look at cycle,
@@ -39,6 +42,8 @@
 // thread when the arm arrives, while the worker is idle (a master arms only
 // a job it is about to send, and a worker runs one job at a time).
 #pragma once
+
+#include <sys/types.h>
 
 #include <cstdint>
 #include <string>
@@ -64,6 +69,12 @@ void installFaultAgent(coproc::WorkerOptions& options,
 /// True for the faults the agent applies: data at a stage, persistent,
 /// crash and hang.
 bool appliedByAgent(const Fault& f);
+
+/// The name the agent gives the job thread it is about to stop or spin.
+inline constexpr const char* kHangThreadName = "ftsim-hang";
+
+/// True when a thread of process `pid` carries kHangThreadName (/proc).
+bool agentReportsHang(pid_t pid);
 
 /// True when `b` is a buffer the data/stage fault `f` names (stage, buffer,
 /// index; see above).

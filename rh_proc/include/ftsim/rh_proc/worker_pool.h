@@ -129,6 +129,12 @@ struct JobOutcome {
   std::vector<LossEvent> losses;  ///< workers lost while holding this job
 };
 
+/// Asked at every heartbeat while a spawned worker holds a job: true
+/// declares it hung now (LossCause::kHung). A fault injector that stopped or
+/// spun the worker itself knows without waiting for missed heartbeats or the
+/// job's host deadline; either way the modelled hang is the mission clock's.
+using HangCheck = std::function<bool(int slot, pid_t pid)>;
+
 /// Wraps a worker's channel on the master side (fault injection seam).
 using ChannelWrap =
     std::function<std::shared_ptr<coproc::Channel>(int slot, std::shared_ptr<coproc::Channel>)>;
@@ -163,6 +169,9 @@ class WorkerPool {
   /// to a remote one) and waits for its hello: the master's scrub for an
   /// upset that persists inside a worker. Not a loss. Call between run()s.
   void restartWorker(int slot);
+
+  /// Sets the hang check (see HangCheck); null = none.
+  void setHangCheck(HangCheck check);
 
   int size() const;
   /// The spawned worker's pid; 0 while it has none and always for a remote
