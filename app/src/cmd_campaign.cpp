@@ -103,8 +103,7 @@ int runCampaignCmd(const CommandContext& ctx) {
     throw UsageError("ftsim campaign needs --config configs/campaigns/NAME.yaml");
   const std::string db = ctx.vm["db"].as<std::string>();
   const CampaignInputs in = inputsOf(ctx.config);
-  const char* rank = std::getenv("OMPI_COMM_WORLD_RANK");
-  const bool rank0 = !underMpi() || (rank && std::string(rank) == "0");
+  const bool rank0 = !underMpi() || mpiRank() == 0;
   const bool tty = ::isatty(2) && !ctx.json;
   if (rank0 && !ctx.json)
     spdlog::info(

@@ -212,6 +212,17 @@ struct TrialRunner::Impl {
   fault_injection::Environment env;
   std::optional<CategoryArray> mix;
   std::map<std::string, std::unique_ptr<JobReplayer>> replayers;  // by arch + scenario
+  std::map<std::string, fault_injection::DrawInput> draw_inputs;  // by arch + scenario
+
+  const fault_injection::DrawInput& drawInput(const ArchitectureParams& a, const RunInputs& run,
+                                              const std::string& scenario) {
+    auto it = draw_inputs.find(a.name + "\n" + scenario);
+    if (it == draw_inputs.end())
+      it = draw_inputs
+               .emplace(a.name + "\n" + scenario, experiments::drawInputFor(a, run, env, 1.0, 0))
+               .first;
+    return it->second;
+  }
 
   JobReplayer& replayer(const ArchitectureParams& a, const std::string& scenario) {
     auto& r = replayers[a.name + "\n" + scenario];
@@ -282,9 +293,8 @@ TrialResult TrialRunner::run(const TrialSpec& spec) {
   r.scenario = spec.scenario;
   r.seed = spec.seed;
   if (spec.level == TrialLevel::kJob) {
-    const fault_injection::DrawInput d =
-        experiments::drawInputFor(arch, run, s.env, 1.0, spec.seed);
-    const fault_injection::DrawnFault drawn = fault_injection::drawLiveFault(d, spec.seed, s.mix);
+    const fault_injection::DrawnFault drawn =
+        fault_injection::drawLiveFault(s.drawInput(arch, run, spec.scenario), spec.seed, s.mix);
     const JobTrial t = s.replayer(arch, spec.scenario).run(drawn.fault);
     r.job = std::string(coproc::toString(t.job.kind));
     r.cycle = t.job.cycle;
@@ -318,6 +328,12 @@ TrialResult TrialRunner::run(const TrialSpec& spec) {
 
 // ---------------------------------------------------------------------------
 // The coordinator and its runners.
+
+int mpiRank() {
+  for (const char* v : {"OMPI_COMM_WORLD_RANK", "PMIX_RANK", "PMI_RANK"})
+    if (const char* s = std::getenv(v)) return std::atoi(s);
+  return 0;
+}
 
 bool underMpi() {
   for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_SIZE", "PMI_SIZE"})
@@ -419,10 +435,10 @@ std::uint64_t coordinate(RunnerLink& link, Store& store, const std::vector<Trial
       }
       assign(r);
     } else {
+      // The runner has ended after saying why (it reads nothing more).
       if (failure.empty())
         failure = "runner " + std::to_string(r) + ": " + (m.size() > 2 ? m.substr(2) : m);
       busy.erase(r);
-      link.send(r, "Q");
       live.erase(r);
     }
   }

@@ -148,10 +148,13 @@ struct JobReplayer::Impl {
     return nullptr;
   }
 
-  nav::GestaltOutput gestalt(const coproc::GestaltJob& job) const {
+  // The cycle's GESTALT step from these inputs; nullopt when it refuses
+  // them (range points a wrong answer put out of its reach): the cycle has
+  // no arc.
+  std::optional<nav::GestaltOutput> gestalt(const coproc::GestaltJob& job) const {
     const coproc::ResultMessage r =
         coproc::executeJob(static_cast<std::uint16_t>(JobKind::kGestalt), coproc::encode(job));
-    FTSIM_CHECK(r.status == coproc::JobStatus::kOk, "a fault-free GESTALT step runs");
+    if (r.status != coproc::JobStatus::kOk) return std::nullopt;
     return coproc::decodeGestaltResult(r.body);
   }
 
@@ -195,8 +198,9 @@ struct JobReplayer::Impl {
     if (job.index == 0) {
       if (!filtered(in.traverse.camera, 2 * c, front)) return std::nullopt;
       step.points = front;
-      const nav::GestaltOutput o0 = gestalt(step);
-      if (!o0.need_rear_images || !rear_camera) return same(o0);
+      const std::optional<nav::GestaltOutput> o0 = gestalt(step);
+      if (!o0) return false;
+      if (!o0->need_rear_images || !rear_camera) return same(*o0);
       if (!g1) return std::nullopt;
     } else {
       front = std::move(step.points);
@@ -213,7 +217,8 @@ struct JobReplayer::Impl {
     }
     step.points = std::move(front);
     step.points.insert(step.points.end(), rear.begin(), rear.end());
-    return same(gestalt(step));
+    const std::optional<nav::GestaltOutput> o1 = gestalt(step);
+    return o1 && same(*o1);
   }
 
   // The arc of the cycle of a silent corruption the direct way could not
@@ -230,7 +235,8 @@ struct JobReplayer::Impl {
     return a.chosen == b.chosen && a.command == b.command && a.safe == b.safe;
   }
 
-  void scrub(const Fault& f, const fault_injection::Injection& injection, JobTrial& out) {
+  void scrub(const Fault& f, const fault_injection::Injection& injection, const GoldenJob& job,
+             JobTrial& out) {
     if (!pool) return;
     for (int slot = 0; slot < pool->size(); ++slot) {
       // An arm whose frame never went (its worker lost first) must not
@@ -253,7 +259,11 @@ struct JobReplayer::Impl {
           warm(slot);
         }
         out.scrubbed_worker = true;
-      } else if (hit && leavesState(f.target)) {
+      } else if (hit &&
+                 (leavesState(f.target) || (job.kind == JobKind::kStereo && job.index > 0))) {
+        // A rear pair's job, really run, reorders the stereo pipeline's
+        // cache of rectification maps (most recent first) the warm worker
+        // holds for the front pair only: restart it to that state.
         pool->restartWorker(slot);
         ++restarts;
         warm(slot);
@@ -424,7 +434,7 @@ JobTrial JobReplayer::run(const Fault& fault) {
     out.arc_as_golden = direct ? *direct : s.arcAsGolden(fault);
   }
   out.job.arc_as_golden = out.arc_as_golden;
-  s.scrub(fault, plan.injections().front(), out);
+  s.scrub(fault, plan.injections().front(), job, out);
   return out;
 }
 

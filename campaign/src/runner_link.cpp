@@ -63,12 +63,32 @@ ForkedRunners::ForkedRunners(int n, const std::function<void(CoordinatorLink&)>&
   FTSIM_CHECK(n >= 1, "at least one runner");
   const pid_t parent = ::getpid();
   std::fflush(nullptr);  // nothing buffered is written twice
+  try {
+    spawn(n, parent, body);
+  } catch (...) {
+    // The runners started so far go: their links close, they are reaped.
+    for (Child& c : children_) {
+      ::close(c.fd);
+      c.fd = -1;
+      ::kill(c.pid, SIGKILL);
+    }
+    close();
+    throw;
+  }
+}
+
+void ForkedRunners::spawn(int n, pid_t parent, const std::function<void(CoordinatorLink&)>& body) {
   for (int i = 0; i < n; ++i) {
     int sv[2];
     if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, sv) != 0)
       throw std::runtime_error(std::string("socketpair: ") + std::strerror(errno));
     const pid_t pid = ::fork();
-    if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
+    if (pid < 0) {
+      const int e = errno;
+      ::close(sv[0]);
+      ::close(sv[1]);
+      throw std::runtime_error(std::string("fork: ") + std::strerror(e));
+    }
     if (pid == 0) {
       ::prctl(PR_SET_PDEATHSIG, SIGKILL);
       if (::getppid() != parent) ::_exit(1);  // the coordinator died before prctl

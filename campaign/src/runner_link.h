@@ -57,6 +57,8 @@ class ForkedRunners : public RunnerLink {
     std::string buffer;  // bytes received after the last full line
     bool gone = false;
   };
+  void spawn(int n, pid_t parent, const std::function<void(CoordinatorLink&)>& body);
+
   std::vector<Child> children_;
 };
 

@@ -50,6 +50,7 @@ CampaignSummary summarise(const Store& store, const CampaignParams& params,
   s.acceleration = params.acceleration;
   s.drive_hours_per_sol = params.drive_hours_per_sol;
   s.confidence = params.confidence;
+  s.natural_targets = !params.targetMix();
   const double conf = params.confidence;
 
   // Golden runs, by architecture (means over scenarios).
@@ -135,14 +136,16 @@ CampaignSummary summarise(const Store& store, const CampaignParams& params,
       a.due = rateOf(c.due, c.jobs, conf);
       a.wrong_arc = rateOf(c.wrong, c.jobs, conf);
       a.mean_recovery_s = c.recovery / static_cast<double>(c.jobs);
-      // Per sol: live upsets per cycle × cycles per sol × P(outcome | upset).
-      const double per_sol = a.live_upsets_per_cycle * cycles_per_sol;
+      // Per sol: live upsets per cycle × cycles per sol × P(outcome | upset),
+      // when the upsets were drawn as nature draws them.
+      const double per_sol = s.natural_targets ? a.live_upsets_per_cycle * cycles_per_sol : 0.0;
       a.wrong_arcs_per_1000_sols = scaled(a.wrong_arc, 1000 * per_sol);
       a.sdc_per_1000_sols = scaled(a.sdc, 1000 * per_sol);
       a.due_per_1000_sols = scaled(a.due, 1000 * per_sol);
       a.wrong_arcs_per_km =
-          scaled(a.wrong_arc,
-                 metres_per_cycle > 0 ? a.live_upsets_per_cycle * 1000 / metres_per_cycle : 0);
+          scaled(a.wrong_arc, s.natural_targets && metres_per_cycle > 0
+                                  ? a.live_upsets_per_cycle * 1000 / metres_per_cycle
+                                  : 0);
       a.lost_s_per_sol = per_sol * a.mean_recovery_s;
       const double wrong_per_sol = a.wrong_arc.ci.estimate * per_sol;
       a.sols_between_wrong_arcs =
@@ -181,14 +184,15 @@ std::string summaryMarkdown(const CampaignSummary& s) {
       "| architecture | speed-up | cycles/h | m/h | job trials | wrong arcs /1000 sols | "
       "hazards entered /1000 sols | DUEs /1000 sols | traverses | P(2 upsets/cycle) x accel |\n"
       "|---|---:|---:|---:|---:|---|---|---|---:|---:|\n";
+  const std::string na = "n/a (targets not natural)";
   for (const ArchitectureSummary& a : s.architectures)
     md += fmt(
         "| %s | %.2f | %.1f | %.1f | %llu | %s | %s | %s | %llu | %.2e |\n", a.architecture.c_str(),
         a.speedup, a.cycles_per_hour, a.metres_per_hour,
         static_cast<unsigned long long>(a.job_trials),
-        withInterval(a.wrong_arcs_per_1000_sols).c_str(),
+        s.natural_targets ? withInterval(a.wrong_arcs_per_1000_sols).c_str() : na.c_str(),
         a.hazards_measured ? withInterval(a.hazards_per_1000_sols).c_str() : "n/a (no upset drawn)",
-        withInterval(a.due_per_1000_sols).c_str(),
+        s.natural_targets ? withInterval(a.due_per_1000_sols).c_str() : na.c_str(),
         static_cast<unsigned long long>(a.traverse_trials), a.p_two_per_cycle_accelerated);
   md +=
       "\nPer upset that hits a live job (job-level trials):\n\n"
@@ -245,6 +249,7 @@ std::vector<JsonLine> summaryJson(const CampaignSummary& s) {
         .add("upsets_per_hour", a.upsets_per_hour)
         .add("confidence", s.confidence)
         .add("drive_hours_per_sol", s.drive_hours_per_sol)
+        .add("job_level_extrapolated", s.natural_targets)
         .add("job_trials", a.job_trials);
     for (const auto& [k, v] : a.job_outcomes) j.add("job_outcome_" + k, v);
     addRate(j, "p_sdc_per_live_upset", a.sdc);

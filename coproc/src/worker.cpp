@@ -2,10 +2,12 @@
 
 #include <pthread.h>
 #include <spdlog/spdlog.h>
+#include <sys/prctl.h>
 #include <time.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <csignal>
 #include <memory>
 #include <opencv2/core/utility.hpp>
 #include <thread>
@@ -301,6 +303,9 @@ int runWorker(const WorkerOptions& opt) {
   int code = kWorkerExitOk;
   try {
     if (opt.mode == WorkerOptions::Mode::kConnectUnix) {
+      // Spawned by a master: go with it. A worker a fault stopped (SIGSTOP)
+      // never sees its connection close; SIGKILL reaches it anyway.
+      ::prctl(PR_SET_PDEATHSIG, SIGKILL);
       stream_protocol::socket s(io);
       s.connect(stream_protocol::endpoint(opt.unix_path));
       auto session = std::make_shared<Session>(

@@ -424,7 +424,11 @@ double seconds(const std::vector<BusySpan>& spans) {
 
 std::vector<double> liveExposure(const DrawInput& in) {
   checkSchedule(in);
-  const std::vector<double> rates = deviceRates(in);
+  std::vector<double> rates = deviceRates(in);
+  // The master's job-level target is the I/O buffer only (its map and pose
+  // are hit in traverse-level trials): its bits alone.
+  rates[0] = perBitRate(in.master, in.arrivals.env, in.reference) * 8.0 *
+             static_cast<double>(in.master_state.io_bytes);
   const auto spans = busySpans(in);
   std::vector<double> out(rates.size());
   for (std::size_t d = 0; d < rates.size(); ++d) out[d] = rates[d] * seconds(spans[d]);

@@ -244,6 +244,14 @@ TEST(Summary, ExtrapolatesWithTheGoldenRatesAndIntervals) {
   EXPECT_NEAR(a.p_two_per_cycle_natural, probAtLeastTwo(0.1 * 40 / 3600), 1e-18);
   EXPECT_NEAR(a.p_two_per_cycle_accelerated, probAtLeastTwo(100 * 0.1 * 40 / 3600), 1e-15);
   EXPECT_DOUBLE_EQ(a.speedup, 1.0);
+
+  // Upsets drawn with another mix than nature's: no job-level rates per sol.
+  p.targets = "data=1";
+  const CampaignSummary mixed = summarise(s, p, "a");
+  EXPECT_FALSE(mixed.natural_targets);
+  EXPECT_EQ(mixed.architectures[0].wrong_arcs_per_1000_sols.high, 0);
+  EXPECT_NE(summaryMarkdown(mixed).find("n/a (targets not natural)"), std::string::npos);
+  EXPECT_DOUBLE_EQ(mixed.architectures[0].wrong_arc.ci.estimate, 0.02);  // the proportions stay
 }
 
 // Runs the campaign in a child process (the coordinator and its forked

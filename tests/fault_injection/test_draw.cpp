@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <map>
 #include <set>
@@ -292,6 +293,68 @@ TEST(Draw, ABadScheduleIsRejected) {
   }
   in.schedule.back() = exec(1, 1, JobKind::kStereo, 0, 0, 60, 50);
   EXPECT_THROW(drawFaults(in), InputError);
+}
+
+}  // namespace
+}  // namespace ftsim::fault_injection
+
+namespace ftsim::fault_injection {
+namespace {
+
+// Job-level draws: one upset, always on a live execution, devices weighted
+// by rate × busy time (the master by its I/O buffer's bits alone).
+TEST(LiveDraw, ExposureIsRateTimesBusyTimeWithTheMastersIoBitsOnly) {
+  const DrawInput in = input();
+  const std::vector<double> rates = deviceRates(in);
+  const std::vector<double> live = liveExposure(in);
+  ASSERT_EQ(live.size(), 3u);
+  // Slot 0 is busy 10 + 6 + 10 s; slot 1 10 + 6 + 15 + 4 s; a job is in
+  // flight on any device over [0, 12) + [14, 20) + [30, 45) + [46, 50): 37 s.
+  EXPECT_NEAR(live[1], rates[1] * 26, 1e-12 * rates[1] * 26);
+  EXPECT_NEAR(live[2], rates[2] * 35, 1e-12 * rates[2] * 35);
+  const double io = perBitRate(in.master, in.arrivals.env, in.reference) * 8.0 * 16'000'000;
+  EXPECT_NEAR(live[0], io * 37, 1e-12 * io * 37);
+  EXPECT_LT(live[0], rates[0] * 37);  // the map and pose are not job-level targets
+}
+
+TEST(LiveDraw, LandsOnLiveExecutionsInProportionToExposure) {
+  const DrawInput in = input();
+  const std::vector<double> live = liveExposure(in);
+  const double total = live[0] + live[1] + live[2];
+  std::array<int, 3> by_device{};
+  constexpr int kDraws = 3000;
+  for (int i = 0; i < kDraws; ++i) {
+    const DrawnFault d = drawLiveFault(in, 1000 + static_cast<std::uint64_t>(i));
+    EXPECT_EQ(d, drawLiveFault(in, 1000 + static_cast<std::uint64_t>(i)));  // from its seed alone
+    ASSERT_FALSE(d.idle);
+    ++by_device[static_cast<std::size_t>(d.device)];
+    const ScheduledExecution* e = running(in.schedule, d.device - 1, d.fault.time);
+    ASSERT_NE(e, nullptr) << d.why;
+    if (d.device == 0) {
+      EXPECT_EQ(d.fault.target, T::kMasterInput);
+      EXPECT_EQ(d.fault.cycle, e->cycle);
+    } else {
+      expectOn(d.fault, *e);
+    }
+  }
+  for (std::size_t k = 0; k < 3; ++k) {
+    const double p = live[k] / total, mean = kDraws * p, sd = std::sqrt(kDraws * p * (1 - p));
+    EXPECT_NEAR(by_device[k], mean, 4 * sd + 1) << "device " << k;
+  }
+}
+
+TEST(LiveDraw, AGivenMixReplacesTheCoprocessorsWeights) {
+  const DrawInput in = input();
+  CategoryArray only_code{};
+  only_code[static_cast<std::size_t>(HitCategory::kCode)] = 1;
+  int coprocessor = 0;
+  for (int i = 0; i < 500; ++i) {
+    const DrawnFault d = drawLiveFault(in, 7 + static_cast<std::uint64_t>(i), only_code);
+    if (d.device == 0) continue;
+    ++coprocessor;
+    EXPECT_EQ(d.fault.target, T::kCode) << d.why;
+  }
+  EXPECT_GT(coprocessor, 400);
 }
 
 }  // namespace

@@ -171,5 +171,7 @@ std::uint64_t runCampaign(const CampaignInputs& in, const CampaignRunOptions& op
 
 /// True when this process is a rank of an MPI job with more than one rank.
 bool underMpi();
+/// This process's rank in that job (Open MPI, PMIx or PMI variables); 0 otherwise.
+int mpiRank();
 
 }  // namespace ftsim::campaign

@@ -69,6 +69,10 @@ struct ArchitectureSummary {
 struct CampaignSummary {
   CampaignRow campaign;
   double acceleration = 0, drive_hours_per_sol = 0, confidence = 0.95;
+  /// Job-level upsets were drawn with each part's natural category weights:
+  /// only then do their outcome probabilities extrapolate to natural rates
+  /// (with another `targets` mix the per-sol job-level figures are n/a).
+  bool natural_targets = true;
   std::string baseline;
   std::vector<ArchitectureSummary> architectures;
 };

@@ -137,7 +137,8 @@ DrawnFault drawLiveFault(const DrawInput& in, std::uint64_t seed,
                          const std::optional<CategoryArray>& mix = std::nullopt);
 
 /// The expected natural upsets that land on live executions over the
-/// schedule, Σ_device rate × busy time, per device (index 0 = master): what a
+/// schedule, Σ_device rate × busy time, per device (index 0 = master, at the
+/// rate of its I/O buffer's bits: the only job-level target it has): what a
 /// job-level outcome probability is multiplied by to become a rate.
 std::vector<double> liveExposure(const DrawInput& in);
 
