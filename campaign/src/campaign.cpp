@@ -49,12 +49,6 @@ std::string trim(std::string s) {
   return s.substr(a, b - a + 1);
 }
 
-std::string digestHex(const std::string& text) {
-  return voter::digest(std::span<const std::uint8_t>(
-                           reinterpret_cast<const std::uint8_t*>(text.data()), text.size()))
-      .hex();
-}
-
 }  // namespace
 
 ParamCheck CampaignParams::validate() const {
@@ -184,7 +178,7 @@ std::vector<GoldenRow> goldenRows(const CampaignInputs& in) {
       r.architecture = a.name;
       r.scenario = scenario;
       r.seed = g.summary.seed;
-      r.records_digest = digestHex(experiments::modelledRecordText(g.records));
+      r.records_digest = voter::digestHex(experiments::modelledRecordText(g.records));
       r.cycles = static_cast<int>(g.records.size());
       r.end = std::string(rh_proc::toString(g.summary.end));
       r.mission_s = g.records.empty() ? 0 : g.records.back().end.seconds();
@@ -455,7 +449,7 @@ std::deque<std::uint64_t> beginCampaign(Store& store, const CampaignInputs& in,
   CampaignRow c;
   c.name = in.params.name;
   c.config_text = in.config_text;
-  c.config_digest = digestHex(in.config_text);
+  c.config_digest = voter::digestHex(in.config_text);
   c.version = FTSIM_VERSION;
   c.seed = in.params.seed;
   c.planned = plan.size();

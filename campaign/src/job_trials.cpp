@@ -65,22 +65,6 @@ bool leavesState(FaultTarget t) {
   return t == FaultTarget::kPersistent || t == FaultTarget::kRegister;
 }
 
-bool workerSide(const Fault& f) {
-  switch (f.target) {
-    case FaultTarget::kData:
-      return f.place == fault_injection::DataPlace::kStage;
-    case FaultTarget::kRegister:
-    case FaultTarget::kCode:
-    case FaultTarget::kPersistent:
-    case FaultTarget::kFrame:
-    case FaultTarget::kCrash:
-    case FaultTarget::kHang:
-      return true;
-    default:
-      return false;
-  }
-}
-
 }  // namespace
 
 struct JobReplayer::Impl {
@@ -242,7 +226,9 @@ struct JobReplayer::Impl {
       // An arm whose frame never went (its worker lost first) must not
       // reach the next trial's job.
       armer.disarm(slot);
-      const bool hit = injection.slot == slot && workerSide(f);
+      // The slot of the replica the fault hit (the only one that really ran
+      // unless a restart or a retry on a restarted slot ran others afresh).
+      const bool hit = injection.slot == slot;
       if (pool->pid(slot) != pids[static_cast<std::size_t>(slot)]) {
         // Lost and replaced during the trial (crash, hang, frame, restart
         // after a mismatch): a fresh worker, to be warmed.
@@ -359,18 +345,13 @@ bool JobReplayer::runFaultFree(std::size_t index) {
 
 JobTrial JobReplayer::run(const Fault& fault) {
   Impl& s = *impl_;
-  std::size_t at = s.jobs.size();
-  for (std::size_t i = 0; i < s.jobs.size(); ++i)
-    if (s.jobs[i].cycle == fault.cycle && s.jobs[i].kind == fault.job &&
-        s.jobs[i].index == fault.job_index) {
-      at = i;
-      break;
-    }
-  if (at == s.jobs.size() || fault_injection::hitsMasterState(fault.target))
+  const GoldenJob* found = s.jobOf(fault.cycle, fault.job, fault.job_index);
+  if (!found || fault_injection::hitsMasterState(fault.target))
     throw InputError("fault " + fault_injection::format(fault) + ": the golden run of " +
                      s.arch.name + " has no such job (expected a job fault on one of its " +
                      std::to_string(s.jobs.size()) + " jobs)");
-  const GoldenJob& job = s.jobs[at];
+  const auto at = static_cast<std::size_t>(found - s.jobs.data());
+  const GoldenJob& job = *found;
   const CycleRecord& golden_cycle = s.golden->records[static_cast<std::size_t>(job.cycle)];
   const JobRecord& golden_job = golden_cycle.jobs[static_cast<std::size_t>(job.job)];
 

@@ -26,9 +26,7 @@ std::string inputDigest(const ArchitectureParams& arch, const RunInputs& in) {
                      dumpParams(in.tolerance);
   std::error_code ec;
   if (std::filesystem::exists(in.throughput.scenario, ec)) text += readFile(in.throughput.scenario);
-  const voter::Digest d = voter::digest(std::span<const std::uint8_t>(
-      reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));
-  return d.hex();
+  return voter::digestHex(text);
 }
 
 // The world a pair is rendered in: the world parameters and the scenario
@@ -37,9 +35,7 @@ std::string worldDigest(const RunInputs& in) {
   std::string text = dumpParams(in.world) + in.throughput.scenario + '\n';
   std::error_code ec;
   if (std::filesystem::exists(in.throughput.scenario, ec)) text += readFile(in.throughput.scenario);
-  return voter::digest(std::span<const std::uint8_t>(
-                           reinterpret_cast<const std::uint8_t*>(text.data()), text.size()))
-      .hex();
+  return voter::digestHex(text);
 }
 
 // The pairs of one world, shared by its golden runs for the whole process.

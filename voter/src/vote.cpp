@@ -16,6 +16,12 @@ std::string Digest::hex() const {
   return buf;
 }
 
+std::string digestHex(std::string_view text) {
+  return digest(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(text.data()),
+                                              text.size()))
+      .hex();
+}
+
 Digest digest(std::span<const std::uint8_t> bytes) {
   const XXH128_hash_t h = XXH3_128bits(bytes.data(), bytes.size());
   return {h.low64, h.high64};

@@ -29,6 +29,8 @@ struct Digest {
 };
 
 Digest digest(std::span<const std::uint8_t> bytes);
+/// The digest of a text's bytes (configurations, record texts), as hex.
+std::string digestHex(std::string_view text);
 
 /// A field compared for exact equality.
 struct ExactField {
