@@ -11,6 +11,7 @@ ftsim_library(coproc
     src/persistent_state.cpp
     src/worker.cpp
     src/worker_cli.cpp
+    src/fork_server.cpp
   PUBLIC_DEPS ftsim::base ftsim::timing ftsim::vision ftsim::nav ftsim::voter Boost::headers Threads::Threads
   PRIVATE_DEPS spdlog::spdlog Boost::program_options)
 

@@ -5,6 +5,7 @@
 
 #include "ftsim/base/check.h"
 #include "ftsim/base/errors.h"
+#include "ftsim/coproc/fork_server.h"
 #include "ftsim/coproc/nav_jobs.h"
 #include "ftsim/experiments/replay.h"
 #include "ftsim/experiments/simulated_rover.h"
@@ -75,11 +76,12 @@ struct JobReplayer::Impl {
   std::vector<GoldenJob> jobs;
   rh_proc::MissionModels models;
   fault_injection::FaultArmer armer;
+  std::unique_ptr<coproc::ForkServer> zygote;  // outlives the pool, whose workers it forked
   std::unique_ptr<rh_proc::WorkerPool> pool;
   std::unique_ptr<rh_proc::PoolRunner> pool_runner;
   std::unique_ptr<rh_proc::MasterRunner> master_runner;
   std::unique_ptr<fault_injection::PoolWorkerSide> worker_side;
-  std::vector<pid_t> pids;                          // of each slot's worker after its warm-up
+  std::vector<pid_t> pids;                          // of each slot's worker trials start from
   std::map<std::size_t, nav::MapState> input_maps;  // GESTALT jobs' input maps, by job
   int restarts = 0;
 
@@ -88,21 +90,31 @@ struct JobReplayer::Impl {
     return *master_runner;
   }
 
-  // A fresh worker runs the golden run's first stereo job, as every worker
-  // of the golden run did before anything else: its caches stand where they
-  // would.
-  void warm(int slot) {
-    for (const GoldenJob& j : jobs)
-      if (j.kind == JobKind::kStereo) {
-        rh_proc::JobRequest r;
-        r.slot = slot;
-        r.kind = j.kind;
-        r.body = rh_proc::JobBody(j.body);
-        r.expected_host = pool_runner->expectedHost(j.kind);
-        pool->run({r});
-        break;
-      }
-    pids[static_cast<std::size_t>(slot)] = pool->pid(slot);
+  // The golden run's first stereo job of the front pair and of the rear
+  // pair (if it imaged one), in its order: the fork server runs them once,
+  // so that every worker forked from it holds both pairs' rectification
+  // maps, in the slots a golden-run worker holds them in from the first
+  // rear pair on.
+  std::vector<const GoldenJob*> warmUpJobs() const {
+    std::vector<const GoldenJob*> out;
+    bool front = false, rear = false;
+    for (const GoldenJob& j : jobs) {
+      if (j.kind != JobKind::kStereo) continue;
+      bool& seen = j.index == 0 ? front : rear;
+      if (!seen) out.push_back(&j);
+      seen = true;
+    }
+    return out;
+  }
+
+  // Notes the slot's worker as the one trials start from.
+  void adopt(int slot) { pids[static_cast<std::size_t>(slot)] = pool->pid(slot); }
+
+  // A fresh worker in the slot, forked from the warmed zygote.
+  void restart(int slot) {
+    pool->restartWorker(slot);
+    ++restarts;
+    adopt(slot);
   }
 
   const nav::MapState& inputMap(std::size_t job) {
@@ -219,8 +231,7 @@ struct JobReplayer::Impl {
     return a.chosen == b.chosen && a.command == b.command && a.safe == b.safe;
   }
 
-  void scrub(const Fault& f, const fault_injection::Injection& injection, const GoldenJob& job,
-             JobTrial& out) {
+  void scrub(const Fault& f, const fault_injection::Injection& injection, JobTrial& out) {
     if (!pool) return;
     for (int slot = 0; slot < pool->size(); ++slot) {
       // An arm whose frame never went (its worker lost first) must not
@@ -231,28 +242,18 @@ struct JobReplayer::Impl {
       const bool hit = injection.slot == slot;
       if (pool->pid(slot) != pids[static_cast<std::size_t>(slot)]) {
         // Lost and replaced during the trial (crash, hang, frame, restart
-        // after a mismatch): a fresh worker, to be warmed.
-        warm(slot);
+        // after a mismatch): already a fresh fork of the warmed zygote.
+        adopt(slot);
         out.scrubbed_worker = true;
       } else if (hit && injection.status == fault_injection::InjectionStatus::kApplied &&
                  f.target == FaultTarget::kCode) {
         // The same bit flipped again: the code as it was.
         const fault_injection::CodeInjection back =
             fault_injection::injectCodeBit(pool->pid(slot), f);
-        if (back.status != fault_injection::TraceStatus::kApplied) {
-          pool->restartWorker(slot);
-          ++restarts;
-          warm(slot);
-        }
+        if (back.status != fault_injection::TraceStatus::kApplied) restart(slot);
         out.scrubbed_worker = true;
-      } else if (hit &&
-                 (leavesState(f.target) || (job.kind == JobKind::kStereo && job.index > 0))) {
-        // A rear pair's job, really run, reorders the stereo pipeline's
-        // cache of rectification maps (most recent first) the warm worker
-        // holds for the front pair only: restart it to that state.
-        pool->restartWorker(slot);
-        ++restarts;
-        warm(slot);
+      } else if (hit && leavesState(f.target)) {
+        restart(slot);
         out.scrubbed_worker = true;
       }
     }
@@ -309,9 +310,14 @@ JobReplayer::JobReplayer(const ArchitectureParams& arch, const RunInputs& in,
     s.master_runner = std::make_unique<rh_proc::MasterRunner>(arch.master);
     return;
   }
-  s.pool = std::make_unique<rh_proc::WorkerPool>(experiments::faultyWorkerPath(inject),
-                                                 arch.coprocessors, in.supervision,
+  const std::string worker = experiments::faultyWorkerPath(inject);
+  s.zygote = std::make_unique<coproc::ForkServer>(worker);
+  for (const GoldenJob* w : s.warmUpJobs())
+    s.zygote->warm(static_cast<std::uint16_t>(w->kind), *w->body);
+  s.pool = std::make_unique<rh_proc::WorkerPool>(worker, arch.coprocessors, in.supervision,
                                                  s.armer.channelWrap());
+  s.pool->setLauncher([z = s.zygote.get()](const std::vector<std::string>& args,
+                                           std::string& error) { return z->fork(args, error); });
   // A worker the agent stopped or spun is declared hung at the next
   // heartbeat (the modelled hang is the mission clock's either way).
   s.pool->setHangCheck([](int, pid_t pid) { return fault_injection::agentReportsHang(pid); });
@@ -319,7 +325,7 @@ JobReplayer::JobReplayer(const ArchitectureParams& arch, const RunInputs& in,
   s.pool_runner = std::make_unique<rh_proc::PoolRunner>(*s.pool, arch.master);
   s.worker_side = std::make_unique<fault_injection::PoolWorkerSide>(*s.pool, s.armer);
   s.pids.assign(static_cast<std::size_t>(s.pool->size()), 0);
-  for (int slot = 0; slot < s.pool->size(); ++slot) s.warm(slot);
+  for (int slot = 0; slot < s.pool->size(); ++slot) s.adopt(slot);
 }
 
 JobReplayer::~JobReplayer() = default;
@@ -415,7 +421,7 @@ JobTrial JobReplayer::run(const Fault& fault) {
     out.arc_as_golden = direct ? *direct : s.arcAsGolden(fault);
   }
   out.job.arc_as_golden = out.arc_as_golden;
-  s.scrub(fault, plan.injections().front(), job, out);
+  s.scrub(fault, plan.injections().front(), out);
   return out;
 }
 

@@ -201,6 +201,11 @@ class WorkerPool::Impl {
     return std::move(outcomes_);
   }
 
+  void setLauncher(WorkerLauncher launcher) {
+    FTSIM_CHECK(rundir_.empty(), "setLauncher before start()");
+    launcher_ = std::move(launcher);
+  }
+
   void restartWorker(int slot) {
     FTSIM_CHECK(!running_, "restartWorker between runs only");
     Slot& s = *slots_.at(static_cast<std::size_t>(slot));
@@ -341,16 +346,24 @@ class WorkerPool::Impl {
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
     pid_t pid = 0;
-    const int rc =
-        ::posix_spawn(&pid, coproc_path_.c_str(), nullptr, nullptr, argv.data(), environ);
+    std::string error;
+    if (launcher_) {
+      pid = launcher_(args, error);
+    } else {
+      const int rc =
+          ::posix_spawn(&pid, coproc_path_.c_str(), nullptr, nullptr, argv.data(), environ);
+      if (rc != 0) {
+        pid = -1;
+        error = std::string("posix_spawn failed: ") + std::strerror(rc);
+      }
+    }
     ++spawned_;
     s.state = State::kSpawning;
-    if (rc != 0) {
-      spdlog::error("cannot spawn {}: {}", coproc_path_, std::strerror(rc));
+    if (pid <= 0) {
+      spdlog::error("cannot start {}: {}", coproc_path_, error);
       s.pid = 0;
-      asio::post(io_, [this, slot, gen = s.generation] {
-        if (slots_[slot]->generation == gen)
-          declareLost(slot, LossCause::kSpawnFailed, "posix_spawn failed");
+      asio::post(io_, [this, slot, gen = s.generation, error] {
+        if (slots_[slot]->generation == gen) declareLost(slot, LossCause::kSpawnFailed, error);
       });
       return;
     }
@@ -735,6 +748,7 @@ class WorkerPool::Impl {
   ChannelWrap wrap_;
   HangCheck hang_check_;
   asio::signal_set sigchld_;
+  WorkerLauncher launcher_;  // empty: posix_spawn
   tcp::resolver resolver_;
   std::string rundir_;
   std::vector<std::unique_ptr<Slot>> slots_;
@@ -764,6 +778,7 @@ std::vector<JobOutcome> WorkerPool::run(std::vector<JobRequest> jobs) {
   return impl_->run(std::move(jobs));
 }
 void WorkerPool::restartWorker(int slot) { impl_->restartWorker(slot); }
+void WorkerPool::setLauncher(WorkerLauncher launcher) { impl_->setLauncher(std::move(launcher)); }
 void WorkerPool::setHangCheck(HangCheck check) { impl_->setHangCheck(std::move(check)); }
 int WorkerPool::size() const { return impl_->size(); }
 pid_t WorkerPool::pid(int slot) const { return impl_->pid(slot); }

@@ -5,7 +5,6 @@
 #include <array>
 #include <chrono>
 #include <cstring>
-#include <deque>
 #include <mutex>
 #include <opencv2/core/utility.hpp>
 #include <string>
@@ -155,7 +154,15 @@ class StereoPipelineImpl final : public StereoPipeline {
 
   StereoParams params_;
   std::mutex cache_mutex_;
-  std::deque<std::shared_ptr<const Rectification>> cache_;  // most recent first
+  // Kept in the slots they were made in, so that the kept buffers' order
+  // (forEachKeptBuffer) does not depend on which pair was rectified last;
+  // the least recently used slot is refilled when all are taken.
+  struct CacheEntry {
+    std::shared_ptr<const Rectification> r;
+    std::uint64_t last_used = 0;
+  };
+  std::vector<CacheEntry> cache_;
+  std::uint64_t uses_ = 0;
   static constexpr std::size_t kCacheEntries = 4;
 };
 
@@ -170,22 +177,20 @@ void StereoPipelineImpl::forEachKeptBuffer(
   };
   for (std::size_t n = 0; n < cache_.size(); ++n) {
     const std::string at = "rectify/" + std::to_string(n) + "/";
-    mat(at + "left-x", cache_[n]->left.map_x);
-    mat(at + "left-y", cache_[n]->left.map_y);
-    mat(at + "right-x", cache_[n]->right.map_x);
-    mat(at + "right-y", cache_[n]->right.map_y);
+    mat(at + "left-x", cache_[n].r->left.map_x);
+    mat(at + "left-y", cache_[n].r->left.map_y);
+    mat(at + "right-x", cache_[n].r->right.map_x);
+    mat(at + "right-y", cache_[n].r->right.map_y);
   }
 }
 
 std::shared_ptr<const Rectification> StereoPipelineImpl::rectification(const StereoModels& raw) {
   std::lock_guard<std::mutex> lock(cache_mutex_);
-  for (auto it = cache_.begin(); it != cache_.end(); ++it) {
-    if ((*it)->raw.left == raw.left && (*it)->raw.right == raw.right &&
-        (*it)->cahvore_range == params_.cahvore_range) {
-      auto hit = *it;
-      cache_.erase(it);
-      cache_.push_front(hit);
-      return hit;
+  for (CacheEntry& e : cache_) {
+    if (e.r->raw.left == raw.left && e.r->raw.right == raw.right &&
+        e.r->cahvore_range == params_.cahvore_range) {
+      e.last_used = ++uses_;
+      return e.r;
     }
   }
   auto r = std::make_shared<Rectification>();
@@ -199,8 +204,14 @@ std::shared_ptr<const Rectification> StereoPipelineImpl::rectification(const Ste
     r->left = rectificationMap(raw.left, r->rectified.left, params_.cahvore_range);
     r->right = rectificationMap(raw.right, r->rectified.right, params_.cahvore_range);
   }
-  cache_.push_front(r);
-  if (cache_.size() > kCacheEntries) cache_.pop_back();
+  if (cache_.size() < kCacheEntries) {
+    cache_.push_back({r, ++uses_});
+  } else {
+    auto oldest = std::min_element(
+        cache_.begin(), cache_.end(),
+        [](const CacheEntry& a, const CacheEntry& b) { return a.last_used < b.last_used; });
+    *oldest = {r, ++uses_};
+  }
   return r;
 }
 

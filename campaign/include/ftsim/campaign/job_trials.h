@@ -21,12 +21,16 @@
 //
 // Workers between trials. Every trial starts from the same worker state, so
 // a trial's outcome does not depend on which trials ran before it on that
-// worker (campaigns split and resume trials freely): a fresh worker is
-// warmed by the golden run's first stereo job, and after a trial whose fault
-// may have left something behind in the worker (state it keeps, registers,
-// code) the worker is scrubbed — its flipped code bit flipped back, or the
-// worker restarted and warmed again. Crashes and frame faults lose the
-// worker anyway (the pool replaces it).
+// worker (campaigns split and resume trials freely). Workers are forked from
+// a fork server (coproc/fork_server.h) that ran the golden run's first
+// front-pair and first rear-pair stereo jobs: every worker starts with both
+// pairs' rectification maps, in the cache slots a golden-run worker holds
+// them in, and a restart costs a fork (a few ms), not an exec and a warm-up
+// (about 100 ms). After a trial whose fault may have left something behind
+// in the worker (state it keeps, registers) the worker is restarted; a
+// flipped code bit is flipped back. Crashes, hangs and frame faults lose
+// the worker anyway (the pool replaces it, from the same fork server).
+// Data upsets are transient: the job's buffers are its own.
 //
 // Single-threaded; one JobReplayer per architecture per process.
 #pragma once
@@ -71,8 +75,8 @@ struct JobTrial {
 class JobReplayer {
  public:
   /// Takes the golden run and its jobs (from the process's caches, running
-  /// them when absent); spawns and warms the workers of a co-processor
-  /// architecture.
+  /// them when absent); starts the fork server, warms it and forks the
+  /// workers of a co-processor architecture.
   JobReplayer(const experiments::ArchitectureParams& arch, const experiments::RunInputs& in,
               const experiments::InjectParams& inject);
   ~JobReplayer();

@@ -135,6 +135,14 @@ struct JobOutcome {
 /// job's host deadline; either way the modelled hang is the mission clock's.
 using HangCheck = std::function<bool(int slot, pid_t pid)>;
 
+/// Starts a local worker from its command line (args[0] the executable) and
+/// returns its pid, or -1 with `error` set. The process must be a child of
+/// this one: the pool waits for it and signals it. The default is
+/// posix_spawn; a fault campaign forks warmed workers from a fork server
+/// (coproc/fork_server.h) instead.
+using WorkerLauncher =
+    std::function<pid_t(const std::vector<std::string>& args, std::string& error)>;
+
 /// Wraps a worker's channel on the master side (fault injection seam).
 using ChannelWrap =
     std::function<std::shared_ptr<coproc::Channel>(int slot, std::shared_ptr<coproc::Channel>)>;
@@ -169,6 +177,10 @@ class WorkerPool {
   /// to a remote one) and waits for its hello: the master's scrub for an
   /// upset that persists inside a worker. Not a loss. Call between run()s.
   void restartWorker(int slot);
+
+  /// Starts local workers with `launcher` instead of posix_spawn. Call
+  /// before start().
+  void setLauncher(WorkerLauncher launcher);
 
   /// Sets the hang check (see HangCheck); null = none.
   void setHangCheck(HangCheck check);
