@@ -9,6 +9,8 @@
 #include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <sstream>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -46,6 +48,77 @@ std::string targetText(const Fault& f) {
   return s;
 }
 
+// The job thread's CPU time in the current job, read from /proc at the
+// heartbeats the I/O thread answers. A job thread that has burnt
+// kRunawayCpu in one job is running away — an upset (a code bit, a
+// register) sent it into a loop that the job's host deadline would end only
+// seconds later — and is named kHangThreadName, as the agent's own spin
+// fault is, so the master's hang check drops the worker at its next
+// heartbeat. The modelled outcome is the same either way (a hang, decided
+// by the mission clock); only the host waits less. CPU time, not wall time:
+// a loaded host slows a correct job down but does not make it burn more
+// CPU, and kRunawayCpu is many times the CPU of the longest job here, even
+// under the sanitizers.
+class RunawayWatch {
+ public:
+  static constexpr std::int64_t kRunawayCpuNs = 500'000'000;  // [ns] 0.5 s
+
+  // On the I/O thread, as a job is handed to the job thread.
+  void start() {
+    if (tid_ == 0) tid_ = findJobThread();
+    start_ns_ = cpuNs();
+    running_ = start_ns_ >= 0;
+    named_ = false;
+  }
+  void stop() { running_ = false; }
+  void check() {
+    if (!running_ || named_) return;
+    const std::int64_t now = cpuNs();
+    if (now < 0 || now - start_ns_ < kRunawayCpuNs) return;
+    named_ = true;
+    spdlog::warn("job thread {} ran away: {} ms of CPU in one job; reporting it hung", tid_,
+                 (now - start_ns_) / 1'000'000);
+    std::ofstream comm("/proc/self/task/" + std::to_string(tid_) + "/comm");
+    comm << kHangThreadName;
+  }
+
+ private:
+  // The worker's job thread (named ftsim-job by runWorker).
+  static pid_t findJobThread() {
+    std::error_code ec;
+    for (const auto& t : std::filesystem::directory_iterator("/proc/self/task", ec)) {
+      std::ifstream comm(t.path() / "comm");
+      std::string name;
+      if (std::getline(comm, name) && name == "ftsim-job")
+        return static_cast<pid_t>(std::stol(t.path().filename().string()));
+    }
+    return 0;
+  }
+  // [ns] CPU time the job thread has run: schedstat's first field, or (a
+  // kernel without schedstats) utime + stime of its stat; -1 when neither
+  // can be read.
+  std::int64_t cpuNs() const {
+    if (tid_ == 0) return -1;
+    const std::string task = "/proc/self/task/" + std::to_string(tid_);
+    long long ns = -1;
+    if (std::ifstream in(task + "/schedstat"); in >> ns) return ns;
+    std::ifstream in(task + "/stat");
+    std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const auto close = stat.rfind(')');
+    if (close == std::string::npos) return -1;
+    std::istringstream fields(stat.substr(close + 2));
+    std::string skip;
+    for (int i = 3; i < 14; ++i) fields >> skip;  // state .. cmajflt (fields 3-13)
+    long long utime = 0, stime = 0;
+    if (!(fields >> utime >> stime)) return -1;
+    return (utime + stime) * (1'000'000'000 / ::sysconf(_SC_CLK_TCK));
+  }
+
+  pid_t tid_ = 0;
+  std::int64_t start_ns_ = 0;
+  bool running_ = false, named_ = false;
+};
+
 // The agent's state for one worker process, shared by its probe (job thread)
 // and the wrappers of its connections (I/O thread).
 class Agent {
@@ -82,6 +155,7 @@ class Agent {
 
   // Job `job_id` arrived on `conn` and is about to go to the job thread.
   void jobArrived(std::uint64_t conn, std::uint64_t job_id) {
+    watch_.start();
     const std::lock_guard lock(mu_);
     if (!armed_ || armed_->conn != conn || armed_->job_id != job_id || armed_->outcome) return;
     armed_->running = true;
@@ -104,6 +178,11 @@ class Agent {
     looking_.store(false);
     return r;
   }
+
+  // A heartbeat arrived: the moment to look at the running job's thread.
+  void heartbeat() { watch_.check(); }
+  // A result is about to go out: its job is over.
+  void jobDone() { watch_.stop(); }
 
   void connectionClosed(std::uint64_t conn) {
     const std::lock_guard lock(mu_);
@@ -188,6 +267,7 @@ class Agent {
   }
 
   coproc::PersistentState& state_;
+  RunawayWatch watch_;
   std::atomic<std::uint64_t> connections_{0};
   std::mutex mu_;
   std::optional<Armed> armed_;        // at most one: the worker runs one job at a time
@@ -213,6 +293,7 @@ class AgentChannel final : public coproc::ChannelWrapper {
           if (f.type == MessageType::kFaultArm && *said_hello)
             return agent->arm(conn, f.job_id, f.payload);
           if (f.type == MessageType::kJob) agent->jobArrived(conn, f.job_id);
+          if (f.type == MessageType::kHeartbeat) agent->heartbeat();
           if (on_frame) on_frame(std::move(f));
         },
         [agent = agent_, conn = conn_, on_close = std::move(on_close)](
@@ -253,6 +334,7 @@ class AgentChannel final : public coproc::ChannelWrapper {
   }
 
   void reportBefore(std::uint64_t job_id, const std::optional<std::string>& rejected) {
+    if (!rejected) agent_->jobDone();  // a refusal (busy) ends no job
     if (const auto r = agent_->takeReport(conn_, job_id, rejected)) {
       spdlog::info("fault report for job {}: {} ({})", job_id,
                    r->applied ? "applied" : "not applied", r->detail);
