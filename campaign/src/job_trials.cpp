@@ -66,6 +66,9 @@ bool leavesState(FaultTarget t) {
   return t == FaultTarget::kPersistent || t == FaultTarget::kRegister;
 }
 
+// [ms] the least CPU budget of a trial's job (FaultArmer::setRunawayCpu).
+constexpr double kRunawayFloorMs = 250;
+
 }  // namespace
 
 struct JobReplayer::Impl {
@@ -83,6 +86,7 @@ struct JobReplayer::Impl {
   std::unique_ptr<fault_injection::PoolWorkerSide> worker_side;
   std::vector<pid_t> pids;                          // of each slot's worker trials start from
   std::map<std::size_t, nav::MapState> input_maps;  // GESTALT jobs' input maps, by job
+  std::map<JobKind, std::uint32_t> runaway_cpu_ms;  // CPU budget of a trial's job, by kind
   int restarts = 0;
 
   rh_proc::ReplicaRunner& runner() {
@@ -326,6 +330,17 @@ JobReplayer::JobReplayer(const ArchitectureParams& arch, const RunInputs& in,
   s.worker_side = std::make_unique<fault_injection::PoolWorkerSide>(*s.pool, s.armer);
   s.pids.assign(static_cast<std::size_t>(s.pool->size()), 0);
   for (int slot = 0; slot < s.pool->size(); ++slot) s.adopt(slot);
+  // A trial's job that burns many times the CPU its kind took in the golden
+  // run (host time: only how long the host waits for a runaway loop depends
+  // on it) is reported hung by the agent at once (agent.h).
+  std::map<JobKind, double> slowest_ms;
+  for (const CycleRecord& c : s.golden->records)
+    for (const JobRecord& j : c.jobs)
+      for (const rh_proc::Execution& e : j.decision.executions)
+        slowest_ms[j.kind] = std::max(slowest_ms[j.kind], e.host_ms);
+  for (const auto& [kind, ms] : slowest_ms)
+    s.runaway_cpu_ms[kind] =
+        static_cast<std::uint32_t>(std::max(kRunawayFloorMs, in.supervision.deadline_margin * ms));
 }
 
 JobReplayer::~JobReplayer() = default;
@@ -378,6 +393,8 @@ JobTrial JobReplayer::run(const Fault& fault) {
         return cache.referenceDigest(kind, body);
       });
   computer.atJob(job.cycle, job.kind, job.index, job.job);
+  if (const auto it = s.runaway_cpu_ms.find(job.kind); it != s.runaway_cpu_ms.end())
+    s.armer.setRunawayCpu(it->second);
 
   JobRecord jr;
   jr.kind = job.kind;

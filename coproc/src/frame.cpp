@@ -256,6 +256,7 @@ Bytes encode(const StateReport& m) {
 Bytes encode(const FaultArm& m) {
   Encoder e;
   e.putString(m.fault);
+  e.put<std::uint32_t>(m.runaway_cpu_ms);
   return e.take();
 }
 Bytes encode(const FaultReport& m) {
@@ -378,7 +379,9 @@ StateReport decodeStateReport(std::span<const std::uint8_t> p) {
 
 FaultArm decodeFaultArm(std::span<const std::uint8_t> p) {
   Decoder d(p);
-  FaultArm m{d.getString(4096)};
+  FaultArm m;
+  m.fault = d.getString(4096);
+  m.runaway_cpu_ms = d.get<std::uint32_t>();
   d.expectEnd();
   return m;
 }

@@ -10,10 +10,10 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
-#include <sstream>
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <sstream>
 
 #include "ftsim/base/errors.h"
 #include "ftsim/base/param_yaml.h"
@@ -48,33 +48,31 @@ std::string targetText(const Fault& f) {
   return s;
 }
 
-// The job thread's CPU time in the current job, read from /proc at the
-// heartbeats the I/O thread answers. A job thread that has burnt
-// kRunawayCpu in one job is running away — an upset (a code bit, a
-// register) sent it into a loop that the job's host deadline would end only
-// seconds later — and is named kHangThreadName, as the agent's own spin
-// fault is, so the master's hang check drops the worker at its next
-// heartbeat. The modelled outcome is the same either way (a hang, decided
-// by the mission clock); only the host waits less. CPU time, not wall time:
-// a loaded host slows a correct job down but does not make it burn more
-// CPU, and kRunawayCpu is many times the CPU of the longest job here, even
-// under the sanitizers.
+// An armed job's thread's CPU time, read from /proc at the heartbeats the
+// I/O thread answers. A job thread that has burnt the arm's CPU budget in
+// the job is running away — the upset (a code bit, a register) sent it into
+// a loop that the job's host deadline would end only seconds later — and is
+// named kHangThreadName, as the agent's own spin fault is, so the master's
+// hang check drops the worker at its next heartbeat. The modelled outcome
+// is the same either way (a hang, decided by the mission clock); only the
+// host waits less. CPU time, not wall time: a loaded host slows a correct
+// job down but does not make it burn more CPU; the master sets the budget
+// to many times what the job's kind took (FaultArmer::setRunawayCpu).
 class RunawayWatch {
  public:
-  static constexpr std::int64_t kRunawayCpuNs = 500'000'000;  // [ns] 0.5 s
-
-  // On the I/O thread, as a job is handed to the job thread.
-  void start() {
+  // On the I/O thread, as the armed job is handed to the job thread.
+  void start(std::uint32_t budget_ms) {
     if (tid_ == 0) tid_ = findJobThread();
+    budget_ns_ = static_cast<std::int64_t>(budget_ms) * 1'000'000;
     start_ns_ = cpuNs();
-    running_ = start_ns_ >= 0;
+    running_ = budget_ms > 0 && start_ns_ >= 0;
     named_ = false;
   }
   void stop() { running_ = false; }
   void check() {
     if (!running_ || named_) return;
     const std::int64_t now = cpuNs();
-    if (now < 0 || now - start_ns_ < kRunawayCpuNs) return;
+    if (now < 0 || now - start_ns_ < budget_ns_) return;
     named_ = true;
     spdlog::warn("job thread {} ran away: {} ms of CPU in one job; reporting it hung", tid_,
                  (now - start_ns_) / 1'000'000);
@@ -115,7 +113,7 @@ class RunawayWatch {
   }
 
   pid_t tid_ = 0;
-  std::int64_t start_ns_ = 0;
+  std::int64_t budget_ns_ = 0, start_ns_ = 0;
   bool running_ = false, named_ = false;
 };
 
@@ -129,10 +127,12 @@ class Agent {
 
   // A kFaultArm frame for job `job_id` on connection `conn`.
   void arm(std::uint64_t conn, std::uint64_t job_id, std::span<const std::uint8_t> payload) {
-    Armed a{conn, job_id, {}, false, std::nullopt, 0, false};
+    Armed a{conn, job_id, {}, 0, false, std::nullopt, 0, false};
     std::string text;
     try {
-      text = coproc::decodeFaultArm(payload).fault;
+      const coproc::FaultArm arm = coproc::decodeFaultArm(payload);
+      text = arm.fault;
+      a.runaway_cpu_ms = arm.runaway_cpu_ms;
       a.fault = parseFault(text);
       if (!appliedByAgent(a.fault))
         a.outcome = FaultReport{false, "not a worker-side target (" + targetText(a.fault) + ")"};
@@ -155,9 +155,10 @@ class Agent {
 
   // Job `job_id` arrived on `conn` and is about to go to the job thread.
   void jobArrived(std::uint64_t conn, std::uint64_t job_id) {
-    watch_.start();
     const std::lock_guard lock(mu_);
-    if (!armed_ || armed_->conn != conn || armed_->job_id != job_id || armed_->outcome) return;
+    if (!armed_ || armed_->conn != conn || armed_->job_id != job_id) return;
+    watch_.start(armed_->runaway_cpu_ms);
+    if (armed_->outcome) return;
     armed_->running = true;
     looking_.store(true);
   }
@@ -221,6 +222,7 @@ class Agent {
   struct Armed {
     std::uint64_t conn = 0, job_id = 0;
     Fault fault;
+    std::uint32_t runaway_cpu_ms = 0;    // [ms] CPU budget of its job; 0 = none
     bool running = false;                // its job went to the job thread
     std::optional<FaultReport> outcome;  // decided: applied, or why not
     std::size_t buffers_seen = 0;        // while looking

@@ -50,6 +50,7 @@ std::string flipFrameBit(std::span<std::uint8_t> bytes, std::uint64_t b, std::si
 struct FaultArmer::State {
   std::map<int, SlotArms> slots;
   std::uint64_t connections = 0;
+  std::uint32_t runaway_cpu_ms = 0;  // sent with every kFaultArm
 };
 
 namespace {
@@ -147,7 +148,8 @@ class ArmedChannel final : public coproc::ChannelWrapper {
     if (f.target == FaultTarget::kFrame)
       s.result_flip = ResultFlip{conn_, job_id, f.bit, std::nullopt};
     else
-      inner().send(MessageType::kFaultArm, job_id, coproc::encode(coproc::FaultArm{format(f)}));
+      inner().send(MessageType::kFaultArm, job_id,
+                   coproc::encode(coproc::FaultArm{format(f), state_->runaway_cpu_ms}));
     if (parts)
       inner().sendParts(MessageType::kJob, job_id, *parts);
     else
@@ -218,6 +220,8 @@ bool FaultArmer::armed(int slot) const {
   const auto it = state_->slots.find(slot);
   return it != state_->slots.end() && (it->second.pending || it->second.result_flip);
 }
+
+void FaultArmer::setRunawayCpu(std::uint32_t ms) { state_->runaway_cpu_ms = ms; }
 
 void FaultArmer::disarm(int slot) {
   const auto it = state_->slots.find(slot);

@@ -10,6 +10,7 @@
 
 #include <boost/asio.hpp>
 #include <cstddef>
+#include <opencv2/imgproc.hpp>
 #include <string>
 #include <vector>
 
@@ -167,8 +168,10 @@ class ArmedPool {
   enum class Losses { kAsThePoolSeesThem, kByExitStatus };
   explicit ArmedPool(const std::string& coproc = kCoprocFi,
                      Losses losses = Losses::kAsThePoolSeesThem,
-                     rh_proc::SupervisionParams params = quickSupervision())
+                     rh_proc::SupervisionParams params = quickSupervision(),
+                     rh_proc::HangCheck hang_check = nullptr)
       : pool(coproc, {"ppc7455-1000"}, params, wrap(armer.channelWrap(), losses)) {
+    pool.setHangCheck(std::move(hang_check));
     pool.start();
   }
 
@@ -370,6 +373,56 @@ TEST(FaultAgent, AStoppedWorkerMissesHeartbeatsAndIsReplaced) {
 TEST(FaultAgent, ASpinningJobThreadOverrunsItsDeadlineAndIsReplaced) {
   expectInterruptRecovered("target=hang,how=spin,at-stage=prefilter", LossCause::kDeadline,
                            "deadline");
+}
+
+// A stereo job big enough to run for many heartbeats (~0.15 s of CPU here).
+JobRequest bigStereo() {
+  coproc::StereoJob j = test::stereoJob();
+  cv::Mat left(1200, 1600, CV_8UC1), right;
+  cv::resize(j.left, left, left.size(), 0, 0, cv::INTER_NEAREST);
+  cv::resize(j.right, right, left.size(), 0, 0, cv::INTER_NEAREST);
+  j.left = left;
+  j.right = right;
+  j.models.reset();
+  j.params.ndisp = 192;
+  j.params.window = 11;
+  return {0, JobKind::kStereo, coproc::encode(j), {}};
+}
+
+// An arm whose fault the agent does not apply (ptrace's): only its CPU
+// budget acts.
+const char* kBudgetOnly = "target=drop";
+
+// Heartbeats every 10 ms: a runaway is seen well within the big job.
+rh_proc::SupervisionParams fastHeartbeats() {
+  rh_proc::SupervisionParams p = quickSupervision();
+  p.heartbeat_interval_ms = 10;
+  p.heartbeat_misses = 100;
+  return p;
+}
+
+TEST(FaultAgent, AnArmedJobThatBurnsItsCpuBudgetIsReportedHungAndRedone) {
+  ArmedPool p(kCoprocFi, ArmedPool::Losses::kAsThePoolSeesThem, fastHeartbeats(),
+              [](int, pid_t pid) { return agentReportsHang(pid); });
+  const JobOutcome golden = p.run(bigStereo());
+  expectClean(golden);
+  // Without a budget the armed job runs to its end.
+  EXPECT_EQ(p.runArmed(kBudgetOnly, bigStereo()).body, golden.result.body);
+  // With 1 ms of CPU it is a runaway at the first heartbeat, dropped at
+  // the next; the re-sent job (unarmed) comes back right.
+  p.armer.setRunawayCpu(1);
+  p.armer.arm(0, parseFault(kBudgetOnly));
+  expectRecovered(p.run(bigStereo()), golden.result.body, LossCause::kHung,
+                  "its fault injector reports it hung");
+}
+
+TEST(FaultAgent, ACpuBudgetCountsCpuNotWallTime) {
+  ArmedPool p(kCoprocFi, ArmedPool::Losses::kAsThePoolSeesThem, fastHeartbeats(),
+              [](int, pid_t pid) { return agentReportsHang(pid); });
+  p.armer.setRunawayCpu(5);
+  // 300 ms asleep: several heartbeats, hardly any CPU.
+  const JobRequest sleeper{0, JobKind::kEcho, coproc::encodeEchoJob({300, Bytes{7}}), {}};
+  EXPECT_EQ(p.runArmed(kBudgetOnly, sleeper).body, Bytes{7});
 }
 
 TEST(FaultAgent, AnInterruptAtAStageNeverReachedDoesNothing) {

@@ -223,9 +223,11 @@ struct Reject {
 };
 
 /// kFaultArm: the fault in its text form (fault_injection::format(Fault));
-/// coproc does not parse it.
+/// coproc does not parse it. With a CPU budget the agent reports the armed
+/// job's thread hung once it has burnt that much CPU in the job (agent.h).
 struct FaultArm {
   std::string fault;
+  std::uint32_t runaway_cpu_ms = 0;  ///< [ms] CPU budget of the armed job; 0 = none
   bool operator==(const FaultArm&) const = default;
 };
 

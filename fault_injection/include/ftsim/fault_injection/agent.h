@@ -31,6 +31,11 @@
 //       kHangThreadName: the master's pool sees it (agentReportsHang, the
 //       pool's HangCheck) at its next heartbeat instead of waiting out its
 //       host-side safety nets.
+// An arm may carry a CPU budget (FaultArm::runaway_cpu_ms): once the armed
+// job's thread has burnt that much CPU in the job — an upset sent it into
+// a loop — the agent names it kHangThreadName at the next heartbeat, so the
+// master drops the worker at once instead of after the job's host deadline.
+// CPU, not wall time: a loaded host does not make a correct job burn more.
 // Every other target (input / output data, drop, delay, register, code,
 // master-*) is applied master-side or by ptrace: the agent reports it not
 // applied ("not a worker-side target"). The agent does not look at cycle,

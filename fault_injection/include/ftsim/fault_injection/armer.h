@@ -70,6 +70,10 @@ class FaultArmer {
   /// campaign's next trial must not meet what the last one left armed.
   void disarm(int slot);
 
+  /// The CPU budget [ms] sent with every later kFaultArm (agent.h: the
+  /// agent reports an armed job hung that burns it); 0 = none, the default.
+  void setRunawayCpu(std::uint32_t ms);
+
   /// The slot's last report, taken (nullopt when there is none).
   std::optional<FaultReport> takeReport(int slot);
 
