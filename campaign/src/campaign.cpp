@@ -323,6 +323,8 @@ TrialResult TrialRunner::run(const TrialSpec& spec) {
 // ---------------------------------------------------------------------------
 // The coordinator and its runners.
 
+std::string buildVersion() { return FTSIM_VERSION; }
+
 int mpiRank() {
   for (const char* v : {"OMPI_COMM_WORLD_RANK", "PMIX_RANK", "PMI_RANK"})
     if (const char* s = std::getenv(v)) return std::atoi(s);
@@ -450,7 +452,7 @@ std::deque<std::uint64_t> beginCampaign(Store& store, const CampaignInputs& in,
   c.name = in.params.name;
   c.config_text = in.config_text;
   c.config_digest = voter::digestHex(in.config_text);
-  c.version = FTSIM_VERSION;
+  c.version = buildVersion();
   c.seed = in.params.seed;
   c.planned = plan.size();
   std::map<std::pair<std::string, TrialLevel>, std::uint64_t> split;

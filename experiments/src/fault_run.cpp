@@ -170,6 +170,7 @@ FaultRunResult runWithFaults(const ArchitectureParams& arch, const RunInputs& in
     computer->beginCycle(cycle, state);
   };
   seams.summary = &out.summary;
+  seams.on_cycle = options.on_cycle;
   ThroughputParams throughput = in.throughput;
   if (options.cycles > 0) throughput.cycles = std::min(options.cycles, throughput.cycles);
   out.records = runArchitecture(arch, throughput, in.world, in.gestalt, in.traverse, in.supervision,

@@ -219,7 +219,7 @@ std::vector<CycleRecord> runArchitecture(
   const std::string token = tokenOf(a);
   TraverseParams tp = traverse;
   tp.max_cycles = params.cycles;
-  tp.picture_every = 0;
+  tp.picture_every = seams.on_cycle ? 1 : 0;
   const MissionModels models = missionModels(a, processors, bus, params);
   std::vector<CycleRecord> records;
   auto drive = [&](ReplicaRunner& real, WorkerPool* pool) {
@@ -228,7 +228,7 @@ std::vector<CycleRecord> runArchitecture(
     JobComputer& computer = seams.computer ? seams.computer(policy) : policy;
     YardTraverse t(scenario, world, gestalt, tp, computer, models, seams.camera);
     if (seams.state_hook) t.flight().setStateHook(seams.state_hook);
-    const TraverseSummary sum = t.run();
+    const TraverseSummary sum = t.run(seams.on_cycle);
     if (result) result->end = sum.end;
     if (seams.summary) *seams.summary = sum;
     records = t.records();

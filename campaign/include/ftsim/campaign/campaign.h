@@ -169,6 +169,10 @@ struct CampaignRunOptions {
 /// this run.
 std::uint64_t runCampaign(const CampaignInputs& in, const CampaignRunOptions& options);
 
+/// This build's version (project version and commit), stored with every
+/// campaign it begins.
+std::string buildVersion();
+
 /// True when this process is a rank of an MPI job with more than one rank.
 bool underMpi();
 /// This process's rank in that job (Open MPI, PMIx or PMI variables); 0 otherwise.

@@ -23,6 +23,7 @@
 // Single-threaded; spawns worker processes for co-processor architectures.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -96,6 +97,8 @@ struct RunOptions {
   /// against the golden run's first cycles: what a fault does up to the end
   /// of its cycle, replayed from the full golden run.
   int cycles = 0;
+  /// Sees every cycle of the faulty run with its view (ArchitectureSeams::on_cycle).
+  std::function<void(const CycleRecord&, const rh_proc::CycleView*)> on_cycle;
 };
 
 /// Runs the traverse with `faults` (drawn ones carry idle flags: `idle[i]`

@@ -169,6 +169,10 @@ struct ArchitectureSeams {
   CameraWrap camera;
   rh_proc::StateHook state_hook;
   rh_proc::TraverseSummary* summary = nullptr;  ///< filled with the traverse's summary
+  /// Sees every cycle's record and, for every driven cycle, the view a
+  /// diagnostic picture is drawn from (valid during the call only); reports
+  /// use it to draw a cycle of a faulty run.
+  std::function<void(const CycleRecord&, const rh_proc::CycleView*)> on_cycle;
 };
 
 /// One architecture's traverse records: the cycles it drove, in mission
