@@ -56,7 +56,7 @@ def main(argv):
     ax2.barh(y, mph, color=colors)
     ax2.set_yticks(list(y))
     ax2.set_yticklabels([])
-    ax2.set_xlabel("metres per hour (with image acquisition and driving)")
+    ax2.set_xlabel("traverse rate [m/h] (with image acquisition and driving)")
     for i, m in enumerate(mph):
         ax2.text(m * 1.02, i, f"{m:.1f}", va="center", fontsize=9)
     ax2.set_xlim(0, max(mph) * 1.2)

@@ -21,6 +21,9 @@ packages=(
   libopenmpi-dev openmpi-bin
   # reports/ figures
   python3 python3-matplotlib python3-numpy
+  # the report's checks: a headless browser loads index.html (tests/report/),
+  # python-markdown renders report.md; Liberation fonts for the screenshot
+  chromium fonts-liberation python3-markdown
 )
 
 missing=()

@@ -130,9 +130,9 @@ int runCommand(const CommandSpec& spec, const std::vector<std::string>& rest, st
 
 std::vector<CommandSpec> allCommands() {
   std::vector<CommandSpec> all;
-  for (auto group :
-       {cameraCommands(), configCommands(), stereoCommands(), worldCommands(), traverseCommands(),
-        calibrateCommands(), throughputCommands(), injectCommands(), campaignCommands()})
+  for (auto group : {cameraCommands(), configCommands(), stereoCommands(), worldCommands(),
+                     traverseCommands(), calibrateCommands(), throughputCommands(),
+                     injectCommands(), campaignCommands(), reportCommands()})
     for (auto& c : group) all.push_back(std::move(c));
   return all;
 }

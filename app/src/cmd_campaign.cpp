@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "campaign_config.h"
 #include "ftsim/app/cli.h"
 #include "ftsim/base/errors.h"
 #include "ftsim/base/file_io.h"
@@ -29,40 +30,6 @@ std::string fmt(const char* f, auto... args) {
   return buf;
 }
 
-// The configuration a campaign is recognised by: everything but how many
-// processes run it.
-std::string campaignText(Config c) {
-  c.campaign.jobs = 0;
-  return dumpConfig(c);
-}
-
-CampaignInputs inputsOf(const Config& c) {
-  CampaignInputs in;
-  in.params = c.campaign;
-  in.run = runInputs(c);
-  in.inject = c.inject;
-  in.config_text = campaignText(c);
-  return in;
-}
-
-// The configuration stored with a campaign, loaded again.
-Config storedConfig(const Store& store) {
-  const auto row = store.campaign();
-  if (!row) throw InputError(store.path() + ": holds no campaign yet");
-  const std::filesystem::path tmp =
-      std::filesystem::temp_directory_path() /
-      ("ftsim-campaign-config-" + std::to_string(::getpid()) + ".yaml");
-  writeFileAtomically(tmp.string(), row->config_text);
-  struct Remove {
-    std::filesystem::path p;
-    ~Remove() {
-      std::error_code ec;
-      std::filesystem::remove(p, ec);
-    }
-  } remove{tmp};
-  return loadConfig(tmp.string());
-}
-
 std::string outDirOf(const po::variables_map& vm, const std::string& name) {
   const std::string dir =
       vm.count("out-dir") ? vm["out-dir"].as<std::string>() : "out/campaign/" + name;
@@ -74,10 +41,8 @@ std::string outDirOf(const po::variables_map& vm, const std::string& name) {
 
 int printSummary(const CommandContext& ctx, const Store& store, bool write_files) {
   const Config config = storedConfig(store);
-  std::vector<std::string> order = config.campaign.architectures;
-  if (order.empty())
-    for (const auto& a : config.throughput.architectures) order.push_back(a.name);
-  const CampaignSummary s = summarise(store, config.campaign, config.throughput.baseline, order);
+  const CampaignSummary s =
+      summarise(store, config.campaign, config.throughput.baseline, architectureOrder(config));
   if (ctx.json) {
     for (const JsonLine& j : summaryJson(s)) ctx.out << j << "\n";
   } else {
@@ -102,7 +67,7 @@ int runCampaignCmd(const CommandContext& ctx) {
   if (!ctx.vm.count("config"))
     throw UsageError("ftsim campaign needs --config configs/campaigns/NAME.yaml");
   const std::string db = ctx.vm["db"].as<std::string>();
-  const CampaignInputs in = inputsOf(ctx.config);
+  const CampaignInputs in = campaignInputs(ctx.config);
   const bool rank0 = !underMpi() || mpiRank() == 0;
   const bool tty = ::isatty(2) && !ctx.json;
   if (rank0 && !ctx.json)

@@ -65,22 +65,6 @@ cv::Scalar goodnessColour(int g) {
   return cv::Scalar(40, 60 + 180 * t, 230 * (1 - t) + 20);
 }
 
-// World points along an arc from `pose`, every ~2 cm to `length` (signed).
-std::vector<vision::Vec2> arcPoints(const vision::Pose& pose, double curvature, double length) {
-  std::vector<vision::Vec2> pts;
-  const int n = std::max(2, static_cast<int>(std::abs(length) / 0.02));
-  for (int i = 0; i <= n; ++i) {
-    const double s = length * i / n;
-    const double th = pose.yaw + curvature * s;
-    if (std::abs(curvature) < 1e-9)
-      pts.emplace_back(pose.x + s * std::cos(pose.yaw), pose.y + s * std::sin(pose.yaw));
-    else
-      pts.emplace_back(pose.x + (std::sin(th) - std::sin(pose.yaw)) / curvature,
-                       pose.y - (std::cos(th) - std::cos(pose.yaw)) / curvature);
-  }
-  return pts;
-}
-
 void title(cv::Mat& img, const std::string& text) {
   cv::rectangle(img, cv::Rect(0, 0, img.cols, 18), cv::Scalar(30, 30, 30), cv::FILLED);
   cv::putText(img, text, cv::Point(4, 13), cv::FONT_HERSHEY_SIMPLEX, 0.42,
@@ -261,6 +245,21 @@ cv::Mat voteRows(const CycleView& v) {
 }
 
 }  // namespace
+
+std::vector<vision::Vec2> arcPoints(const vision::Pose& pose, double curvature, double length) {
+  std::vector<vision::Vec2> pts;
+  const int n = std::max(2, static_cast<int>(std::abs(length) / 0.02));
+  for (int i = 0; i <= n; ++i) {
+    const double s = length * i / n;
+    const double th = pose.yaw + curvature * s;
+    if (std::abs(curvature) < 1e-9)
+      pts.emplace_back(pose.x + s * std::cos(pose.yaw), pose.y + s * std::sin(pose.yaw));
+    else
+      pts.emplace_back(pose.x + (std::sin(th) - std::sin(pose.yaw)) / curvature,
+                       pose.y - (std::cos(th) - std::cos(pose.yaw)) / curvature);
+  }
+  return pts;
+}
 
 std::string formatCycleLine(const CycleRecord& r) {
   return fmt(

@@ -66,5 +66,6 @@ std::vector<CommandSpec> calibrateCommands();
 std::vector<CommandSpec> throughputCommands();
 std::vector<CommandSpec> injectCommands();
 std::vector<CommandSpec> campaignCommands();
+std::vector<CommandSpec> reportCommands();
 
 }  // namespace ftsim::app

@@ -17,6 +17,10 @@
 
 namespace ftsim::app {
 
+/// World points along an arc driven from `pose` with `curvature` [1/m],
+/// every ~2 cm to `length` [m] (signed: negative backwards).
+std::vector<vision::Vec2> arcPoints(const vision::Pose& pose, double curvature, double length);
+
 /// One line per cycle for the terminal.
 std::string formatCycleLine(const CycleRecord& r);
 /// The end of a traverse for the terminal.
