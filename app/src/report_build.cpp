@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "campaign_config.h"
+#include "ftsim/app/report_document.h"
 #include "ftsim/app/traverse_output.h"
 #include "ftsim/base/errors.h"
 #include "ftsim/base/file_io.h"
@@ -29,7 +30,6 @@
 #include "ftsim/timing/calibration.h"
 #include "ftsim/voter/vote.h"
 #include "ftsim/world/scenario.h"
-#include "report_document.h"
 #include "report_script.h"
 
 namespace ftsim::app {
@@ -314,9 +314,7 @@ ReportSection throughputPart(const std::vector<SpeedRow>& rows, const std::strin
              r.master_only ? "true" : "false"});
   out.write("data/throughput.csv", csv.text);
 
-  ReportSection s;
-  s.id = "throughput";
-  s.title = "1. Throughput vs redundancy";
+  ReportSection s("throughput", "1. Throughput vs redundancy");
   s.figure(
       {"figures/throughput.png",
        "bars of modelled compute per navigation cycle per architecture, split into compute and "
@@ -409,9 +407,7 @@ ReportSection tradePart(const CampaignData& c, const Staging& out) {
              csvNum(a.hazards_per_1000_sols.high)});
   out.write("data/trade.csv", csv.text);
 
-  ReportSection sec;
-  sec.id = "trade";
-  sec.title = "2. The trade: speed-up against navigation errors";
+  ReportSection sec("trade", "2. The trade: speed-up against navigation errors");
   sec.figure({"figures/trade.png",
               "speed-up on the x axis against navigation errors per 1000 sols on a log y axis, one "
               "marker per architecture with its 95 % interval",
@@ -540,9 +536,7 @@ ReportSection outcomesPart(const CampaignData& c, const Staging& out) {
       csv.row({"target", target, k, std::to_string(by_target[target][k])});
   out.write("data/outcomes.csv", csv.text);
 
-  ReportSection sec;
-  sec.id = "outcomes";
-  sec.title = "3. Outcome classes per architecture and fault target";
+  ReportSection sec("outcomes", "3. Outcome classes per architecture and fault target");
   sec.figure({"figures/outcomes.png",
               "stacked horizontal bars of the share of job-level upsets in each outcome class, per "
               "architecture and per fault target",
@@ -725,9 +719,7 @@ ReportSection seuRatePart(const CampaignData& c, const Staging& out) {
   }
   out.write("data/seu_rates.csv", csv.text);
 
-  ReportSection sec;
-  sec.id = "seu-rate";
-  sec.title = "4. SDC and DUE rates against the SEU rate";
+  ReportSection sec("seu-rate", "4. SDC and DUE rates against the SEU rate");
   sec.figure({"figures/seu_rates.png",
               "log-log lines of silent corruptions and DUEs per 1000 sols against upsets per hour, "
               "per architecture, with environments and the campaign acceleration marked, and the "
@@ -796,9 +788,7 @@ ReportSection table3Part(const Config& config, const Staging& out) {
              csvNum(r.err_pct)});
   out.write("data/table3.csv", csv.text);
 
-  ReportSection sec;
-  sec.id = "table3";
-  sec.title = "5. Table 3 reproduced: paper vs model";
+  ReportSection sec("table3", "5. Table 3 reproduced: paper vs model");
   sec.figure(
       {"figures/table3.png",
        "log-log scatter of modelled against paper time per stage, one panel per processor, "
@@ -998,9 +988,7 @@ std::string viewJson(const std::string& run, const CapturedCycle& v, const nav::
 }
 
 ReportSection worstPart(const CampaignData& c, int worst, const Staging& out) {
-  ReportSection sec;
-  sec.id = "worst";
-  sec.title = "6. The worst trials: golden vs faulty traverses";
+  ReportSection sec("worst", "6. The worst trials: golden vs faulty traverses");
   std::vector<const TrialResult*> traverses;
   for (const TrialResult& t : c.trials)
     if (t.level == TrialLevel::kTraverse) traverses.push_back(&t);
@@ -1062,9 +1050,10 @@ ReportSection worstPart(const CampaignData& c, int worst, const Staging& out) {
     maps.row({std::to_string(t.index), t.architecture, t.scenario, csvNum(sc.start[0]),
               csvNum(sc.start[1]), csvNum(sc.goal[0]), csvNum(sc.goal[1]),
               csvNum(sc.goal_tolerance), std::to_string(t.first_arc_difference),
-              fmt("trial %llu, %s: %zu upsets, %d arcs differ, off golden path by %.2f m",
+              fmt("trial %llu, %s: %zu upsets, %d arcs differ, master state off for %d cycles, up "
+                  "to %.2f m off the golden path",
                   static_cast<unsigned long long>(t.index), t.architecture.c_str(), t.faults.size(),
-                  t.arcs_differing, t.max_path_deviation)});
+                  t.arcs_differing, t.state_cycles_differing, t.max_path_deviation)});
     if (scenarios_done.insert(t.scenario).second) {
       const world::Scene scene = world::makeScene(sc);
       const double obst = c.config.world.rover.obst_height;
@@ -1221,9 +1210,7 @@ ReportSection worstPart(const CampaignData& c, int worst, const Staging& out) {
 
 ReportSection configurationPart(const CampaignData* c, const ThroughputTable* tp,
                                 const Staging& out) {
-  ReportSection sec;
-  sec.id = "configuration";
-  sec.title = "7. Configuration, seed, version, sample sizes";
+  ReportSection sec("configuration", "7. Configuration, seed, version, sample sizes");
   ReportTable t;
   t.header = {"what", "value"};
   auto kv = [&](const std::string& k, const std::string& v) { t.rows.push_back({k, v}); };
@@ -1283,9 +1270,7 @@ ReportSection configurationPart(const CampaignData* c, const ThroughputTable* tp
 }
 
 ReportSection unavailable(const std::string& id, const std::string& title) {
-  ReportSection s;
-  s.id = id;
-  s.title = title;
+  ReportSection s(id, title);
   s.paragraph(
       "Needs a campaign database (ftsim report --db FILE): this report was made from a "
       "throughput run only.");

@@ -1,4 +1,4 @@
-#include "report_document.h"
+#include "ftsim/app/report_document.h"
 
 namespace ftsim::app {
 namespace {
@@ -79,7 +79,8 @@ th, td { border: 1px solid #ccc; padding: 0.2rem 0.5rem; vertical-align: top; }
 th { background: #f0f0f0; text-align: left; }
 td.n { text-align: right; font-variant-numeric: tabular-nums; }
 pre { background: #f6f6f6; padding: 0.6rem; overflow-x: auto; font-size: 0.8rem; }
-nav ol { columns: 2; }
+nav ul { columns: 2; list-style: none; padding-left: 0; }
+summary { cursor: pointer; color: #2a5db0; }
 )";
 
 }  // namespace
@@ -105,9 +106,10 @@ ReportSection& ReportSection::table(ReportTable t) {
   return *this;
 }
 
-ReportSection& ReportSection::preformatted(std::string text) {
+ReportSection& ReportSection::preformatted(std::string text, std::string summary) {
   ReportBlock b = block(ReportBlock::Kind::kPreformatted);
   b.text = std::move(text);
+  b.summary = std::move(summary);
   blocks.push_back(std::move(b));
   return *this;
 }
@@ -154,6 +156,7 @@ std::string reportMarkdown(const ReportDocument& d) {
           // A fence longer than any run of backticks inside.
           std::string fence = "```";
           while (b.text.find(fence) != std::string::npos) fence += '`';
+          if (!b.summary.empty()) s += md(b.summary) + ":\n\n";
           s += fence + "\n" + b.text + (b.text.ends_with('\n') ? "" : "\n") + fence + "\n";
           break;
         }
@@ -176,10 +179,10 @@ std::string reportHtml(const ReportDocument& d) {
       "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
       "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<title>" +
       html(d.title) + "</title>\n<style>" + kStyle + "</style>\n</head>\n<body>\n<h1>" +
-      html(d.title) + "</h1>\n<p>" + html(d.lead) + "</p>\n<nav><ol>\n";
+      html(d.title) + "</h1>\n<p>" + html(d.lead) + "</p>\n<nav><ul>\n";
   for (const ReportSection& sec : d.sections)
     s += "<li><a href=\"#" + html(sec.id) + "\">" + html(sec.title) + "</a></li>\n";
-  s += "</ol></nav>\n";
+  s += "</ul></nav>\n";
   for (const ReportSection& sec : d.sections) {
     s += "<section id=\"" + html(sec.id) + "\">\n<h2>" + html(sec.title) + "</h2>\n";
     for (const ReportBlock& b : sec.blocks) {
@@ -206,7 +209,11 @@ std::string reportHtml(const ReportDocument& d) {
           break;
         }
         case ReportBlock::Kind::kPreformatted:
-          s += "<pre>" + html(b.text) + "</pre>\n";
+          if (b.summary.empty())
+            s += "<pre>" + html(b.text) + "</pre>\n";
+          else
+            s += "<details><summary>" + html(b.summary) + "</summary><pre>" + html(b.text) +
+                 "</pre></details>\n";
           break;
         case ReportBlock::Kind::kLinks:
           s += "<p>" + html(b.text);

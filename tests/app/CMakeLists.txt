@@ -4,6 +4,7 @@ ftsim_test(test_app_config
     test_cli.cpp
     test_cmd_inject.cpp
     test_cmd_campaign.cpp
+    test_cmd_report.cpp
   DEPS ftsim::app)
 add_dependencies(test_app_config ftsim-coproc ftsim-coproc-fi)
 # End-to-end runs of the real binary (pipes and exit codes).

@@ -98,7 +98,7 @@ struct RunOptions {
   /// of its cycle, replayed from the full golden run.
   int cycles = 0;
   /// Sees every cycle of the faulty run with its view (ArchitectureSeams::on_cycle).
-  std::function<void(const CycleRecord&, const rh_proc::CycleView*)> on_cycle;
+  std::function<void(const CycleRecord&, const rh_proc::CycleView*)> on_cycle = nullptr;
 };
 
 /// Runs the traverse with `faults` (drawn ones carry idle flags: `idle[i]`

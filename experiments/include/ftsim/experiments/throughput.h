@@ -172,7 +172,7 @@ struct ArchitectureSeams {
   /// Sees every cycle's record and, for every driven cycle, the view a
   /// diagnostic picture is drawn from (valid during the call only); reports
   /// use it to draw a cycle of a faulty run.
-  std::function<void(const CycleRecord&, const rh_proc::CycleView*)> on_cycle;
+  std::function<void(const CycleRecord&, const rh_proc::CycleView*)> on_cycle = nullptr;
 };
 
 /// One architecture's traverse records: the cycles it drove, in mission

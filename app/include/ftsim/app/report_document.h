@@ -27,7 +27,8 @@ struct ReportFigure {
 struct ReportBlock {
   enum class Kind { kParagraph, kFigure, kTable, kPreformatted, kLinks };
   Kind kind = Kind::kParagraph;
-  std::string text;  ///< paragraph, preformatted text, or the links' lead-in
+  std::string text;     ///< paragraph, preformatted text, or the links' lead-in
+  std::string summary;  ///< preformatted: when given, HTML folds it under this line (<details>)
   ReportFigure figure;
   ReportTable table;
   std::vector<std::pair<std::string, std::string>> links;  ///< (label, relative path)
@@ -38,10 +39,14 @@ struct ReportSection {
   std::string title;
   std::vector<ReportBlock> blocks;
 
+  ReportSection() = default;
+  ReportSection(std::string id_, std::string title_)
+      : id(std::move(id_)), title(std::move(title_)) {}
+
   ReportSection& paragraph(std::string text);
   ReportSection& figure(ReportFigure f);
   ReportSection& table(ReportTable t);
-  ReportSection& preformatted(std::string text);
+  ReportSection& preformatted(std::string text, std::string summary = "");
   ReportSection& links(std::string lead, std::vector<std::pair<std::string, std::string>> links);
 };
 
