@@ -736,41 +736,63 @@ ReportSection seuRatePart(const CampaignData& c, const Staging& out) {
           "That holds while upsets act one at a time; here, while fewer than %.0f %% of the cycles "
           "with an upset have two or more (lambda < %.3f upsets per cycle). ",
           100 * kMultiUpsetShare, lambda_star);
+  // Per architecture: the limit, the harshest environment, the accelerated
+  // trials against it, and what they observed against the job-level line.
+  ReportTable t;
+  t.header = {"architecture",
+              "upsets/h (natural)",
+              "single-fault limit upsets/h (x natural)",
+              "harshest environment (peak x)",
+              fmt("P(2+ upsets/cycle) at x%g", accel),
+              fmt("traverse-level at x%g: SDC, DUE observed / predicted in n upsets", accel)};
+  t.numeric = {false, true, true, false, true, false};
+  double min_margin = std::numeric_limits<double>::infinity();
+  std::string min_margin_arch, beyond;
   for (const ArchitectureSummary& a : s.architectures) {
     const auto it = limits.find(a.architecture);
     if (it == limits.end()) continue;
     const Limit& lim = it->second;
-    double spe = 0;
-    std::string spe_name;
+    double worst_env = 0;
+    std::string worst_name;
     for (const Env& e : envs[a.architecture])
-      if (e.scale > spe) spe = e.scale, spe_name = e.name;
-    p +=
-        fmt("%s: %s upsets/h at the natural rate; the extrapolation holds up to %s upsets/h "
-            "(x%s the natural rate)",
-            a.architecture.c_str(), num(a.upsets_per_hour).c_str(),
-            num(lim.upsets_per_hour).c_str(), num(lim.scale).c_str());
-    if (!spe_name.empty())
-      p += fmt(", %s the harshest environment, %s at x%s (%s)", lim.scale > spe ? "above" : "below",
-               spe_name.c_str(), num(spe).c_str(),
-               lim.scale > spe ? fmt("%s times lower", num(lim.scale / spe).c_str()).c_str()
-                               : "where two upsets in one cycle are no longer rare");
-    p += fmt("; the traverse-level trials at x%g are %s it (P(two upsets in a cycle) %s)", accel,
-             accel <= lim.scale ? "within" : "beyond", num(a.p_two_per_cycle_accelerated).c_str());
+      if (e.scale > worst_env) worst_env = e.scale, worst_name = e.name;
+    if (worst_env > 0 && lim.scale / worst_env < min_margin)
+      min_margin = lim.scale / worst_env, min_margin_arch = a.architecture;
+    if (accel > lim.scale) beyond += (beyond.empty() ? "" : ", ") + a.architecture;
     const Observed& o = observed[a.architecture];
-    if (o.faults > 0 && s.natural_targets)
-      p +=
-          fmt(", and observed %llu SDC and %llu DUE in %llu upsets there against %s and %s "
-              "predicted by the job-level line",
-              (unsigned long long)o.sdc, (unsigned long long)o.due, (unsigned long long)o.faults,
-              num(a.sdc_per_1000_sols.estimate / 1000 / (a.upsets_per_hour * drive_h) *
-                  static_cast<double>(o.faults))
-                  .c_str(),
-              num(a.due_per_1000_sols.estimate / 1000 / (a.upsets_per_hour * drive_h) *
-                  static_cast<double>(o.faults))
-                  .c_str());
-    p += ". ";
+    std::string seen = "-";
+    if (o.faults > 0) {
+      // Predicted per upset drawn: the job-level rate per sol over the upsets per sol.
+      const double per_upset = 1 / (1000 * a.upsets_per_hour * drive_h);
+      const double n_up = static_cast<double>(o.faults);
+      seen = fmt(
+          "%llu / %s, %llu / %s in %llu", static_cast<unsigned long long>(o.sdc),
+          s.natural_targets ? num(a.sdc_per_1000_sols.estimate * per_upset * n_up).c_str() : "n/a",
+          static_cast<unsigned long long>(o.due),
+          s.natural_targets ? num(a.due_per_1000_sols.estimate * per_upset * n_up).c_str() : "n/a",
+          static_cast<unsigned long long>(o.faults));
+    }
+    t.rows.push_back({a.architecture, num(a.upsets_per_hour),
+                      num(lim.upsets_per_hour) + " (x" + num(lim.scale) + ")",
+                      worst_name.empty() ? "-" : worst_name + " (x" + num(worst_env) + ")",
+                      num(a.p_two_per_cycle_accelerated), seen});
   }
+  if (!min_margin_arch.empty())
+    p += min_margin > 1
+             ? fmt("At every environment's peak rate the extrapolation holds: the least room is "
+                   "%s's, whose limit is %s times the harshest environment's peak. ",
+                   min_margin_arch.c_str(), num(min_margin).c_str())
+             : fmt("At the harshest environment's peak the extrapolation no longer holds for %s "
+                   "(its limit is %s times that peak). ",
+                   min_margin_arch.c_str(), num(min_margin).c_str());
+  p += beyond.empty()
+           ? fmt("The traverse-level trials at x%g stay within every architecture's limit.", accel)
+           : fmt("The traverse-level trials at x%g lie beyond the limit of %s: there, two upsets "
+                 "in one cycle are not rare enough for their per-upset rates to be read as "
+                 "single-fault ones.",
+                 accel, beyond.c_str());
   sec.paragraph(p);
+  sec.table(std::move(t));
   sec.links("Data:", {{"seu_rates.csv", "data/seu_rates.csv"}});
   return sec;
 }
@@ -1126,10 +1148,10 @@ ReportSection worstPart(const CampaignData& c, int worst, const Staging& out) {
     for (const auto& [k, v] : by_outcome)
       what += (what.empty() ? "" : ", ") + std::to_string(v) + "x " + k;
     p =
-        fmt("%zu of %zu traverse-level trials differ from their golden run; the worst, trial %llu "
+        fmt("%zu of %zu traverse-level trials left their golden run; the worst, trial %llu "
             "(%s), drew %zu upsets (%s): %d arcs differed from the golden run's (first at cycle "
-            "%d), its master state was off the golden one for %d cycles%s, it ended %s (golden: "
-            "%s) and drove up to %.2f m off the golden path%s. ",
+            "%d), its master state was off the golden one for %d cycles%s, it ended '%s' (golden "
+            "run: '%s') and drove up to %.2f m off the golden path%s. ",
             differing, traverses.size(), static_cast<unsigned long long>(w.index),
             w.architecture.c_str(), w.faults.size(), what.c_str(), w.arcs_differing,
             w.first_arc_difference, w.state_cycles_differing,
