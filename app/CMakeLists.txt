@@ -13,9 +13,7 @@ ftsim_library(app
     src/cmd_throughput.cpp
     src/cmd_inject.cpp
     src/cmd_campaign.cpp
-    src/campaign_config.cpp
     src/cmd_report.cpp
-    src/report_build.cpp
     src/report_document.cpp
     src/report_script.cpp
     src/cmd_traverse.cpp

@@ -454,7 +454,9 @@ def diagnostic(data, out):
     ax.legend(loc="lower right", fontsize=8)
     title = "GESTALT at " + d["label"]
     if d.get("faults"):
-        title += "\n" + "\n".join(textwrap.wrap("faults: " + d["faults"], 150)[:2])
+        faults = d["faults"].split("; ")
+        title += "\n" + (f"{len(faults)} upsets up to this cycle (listed in the report)"
+                         if len(faults) > 1 else "upset: " + faults[0])
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     save(fig, out)

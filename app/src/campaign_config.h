@@ -1,5 +1,6 @@
 // The configuration a campaign runs on and the one its database holds:
-// shared by `ftsim campaign` and `ftsim report`.
+// shared by `ftsim campaign` (cmd_campaign.cpp, which defines them) and
+// `ftsim report`.
 #pragma once
 
 #include <string>

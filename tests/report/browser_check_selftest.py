@@ -19,15 +19,15 @@ PNG = base64.b64decode("iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAYAAAAfFcSJAAAADUlEQVR4
 GOOD = ('<h1 id="top">t</h1><img src="ok.png" alt="ok"><a href="#top">top</a> '
         '<a href="ok.png">file</a>')
 CASES = {
-    # name: (extra body, --no-script, text the failure must contain)
-    "good": ("", True, None),
-    "missing_image": ('<img src="nope.png" alt="x">', True, "image not loaded"),
-    "broken_file_link": ('<a href="absent.csv">x</a>', True, "broken link: absent.csv"),
-    "broken_anchor": ('<a href="#nowhere">x</a>', True, "broken link: #nowhere"),
-    "console_error": ('<script>console.error("boom")</script>', False, "console error: boom"),
-    "exception": ('<script>null.x()</script>', False, "uncaught exception"),
-    "off_machine": ('<img src="http://127.0.0.1:9/x.png" alt="x">', True, "off the machine"),
-    "script": ("<script>1</script>", True, "<script>"),
+    # name: (extra body, text a failure must contain; None: the page must pass)
+    "good": ("", None),
+    "missing_image": ('<img src="nope.png" alt="x">', "image not loaded"),
+    "broken_file_link": ('<a href="absent.csv">x</a>', "broken link: absent.csv"),
+    "broken_anchor": ('<a href="#nowhere">x</a>', "broken link: #nowhere"),
+    "console_error": ('<script>console.error("boom")</script>', "console error: boom"),
+    "exception": ('<script>null.x()</script>', "uncaught exception"),
+    "off_machine": ('<img src="http://127.0.0.1:9/x.png" alt="x">', "off the machine"),
+    "script": ("<script>1</script>", "<script>"),
 }
 
 
@@ -37,21 +37,20 @@ def main():
     with open(os.path.join(scratch, "ok.png"), "wb") as f:
         f.write(PNG)
     pages = {}
-    for name, (extra, _, _) in CASES.items():
+    for name, (extra, _) in CASES.items():
         pages[name] = os.path.join(scratch, name + ".html")
         with open(pages[name], "w") as f:
             f.write("<!DOCTYPE html><html><head><meta charset='utf-8'><title>" + name +
                     "</title></head><body>" + GOOD + extra + "</body></html>\n")
     failures = 0
-    # --no-script per case: the script cases must be judged on what they do.
-    for strict in (True, False):
-        names = [n for n, c in CASES.items() if c[1] == strict]
-        found = browser_check.check_pages([pages[n] for n in names], None, 1, strict)
-        for n in names:
-            problems, want = found[pages[n]], CASES[n][2]
-            ok = not problems if want is None else any(want in p for p in problems)
-            print(f"{'ok  ' if ok else 'FAIL'} {n}: {problems if problems else 'passes'}")
-            failures += not ok
+    # One browser, every page checked as the report is (--no-script): a
+    # scripted page must still fail for what its script does.
+    found = browser_check.check_pages(list(pages.values()), None, 1, True)
+    for n, (_, want) in CASES.items():
+        problems = found[pages[n]]
+        ok = not problems if want is None else any(want in p for p in problems)
+        print(f"{'ok  ' if ok else 'FAIL'} {n}: {problems if problems else 'passes'}")
+        failures += not ok
     print(f"{len(CASES) - failures} passed, {failures} failed")
     return 1 if failures else 0
 
