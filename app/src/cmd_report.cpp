@@ -1179,10 +1179,27 @@ ReportSection worstPart(const CampaignData& c, int worst, const Staging& out) {
     const TrialResult& x = *v->trial;
     const CapturedCycle& gv = *v->golden_view;
     const CapturedCycle& fv = *v->faulty_view;
-    std::string faults;
+    // The upsets that reached something up to that cycle: all of them in
+    // the data file; in the prose, each when few, else counted by outcome.
+    std::string faults, upsets_text;
+    std::map<std::string, int> by_outcome;
+    int reached = 0;
     for (const auto& f : x.faults)
-      if (f.cycle <= fv.record.cycle && f.outcome != "idle")
+      if (f.cycle <= fv.record.cycle && f.outcome != "idle") {
         faults += (faults.empty() ? "" : "; ") + f.text + " (" + f.outcome + ")";
+        ++by_outcome[f.outcome];
+        ++reached;
+      }
+    if (reached == 0) {
+      upsets_text = "none reached a live job";
+    } else if (reached <= 2) {
+      upsets_text = faults;
+    } else {
+      upsets_text = std::to_string(reached) + " (";
+      for (const auto& [k, n] : by_outcome)
+        upsets_text += (upsets_text.ends_with("(") ? "" : ", ") + std::to_string(n) + " " + k;
+      upsets_text += "; each in data/diagnostic.json)";
+    }
     const std::string label = fmt(
         "trial %llu (%s, %s-level), cycle %d", static_cast<unsigned long long>(x.index),
         x.architecture.c_str(), x.level == TrialLevel::kJob ? "job" : "traverse", fv.record.cycle);
@@ -1206,12 +1223,12 @@ ReportSection worstPart(const CampaignData& c, int worst, const Staging& out) {
       changed_votes += g.merged.goodness[a] != f.merged.goodness[a];
     sec.paragraph(fmt(
         "At %s the golden run chose arc %u (merged vote %d, %ld arcs vetoed) and the faulty run "
-        "arc %u (merged vote %d, %ld vetoed); %d of %zu merged votes differ. Faults up to that "
+        "arc %u (merged vote %d, %ld vetoed); %d of %zu merged votes differ. Upsets up to that "
         "cycle: %s.%s",
         label.c_str(), g.chosen, g.merged.goodness.empty() ? 0 : g.merged.goodness[g.chosen],
         static_cast<long>(vetoes(g)), f.chosen,
         f.merged.goodness.empty() ? 0 : f.merged.goodness[f.chosen], static_cast<long>(vetoes(f)),
-        changed_votes, g.merged.goodness.size(), faults.empty() ? "none applied" : faults.c_str(),
+        changed_votes, g.merged.goodness.size(), upsets_text.c_str(),
         v->reproduced ? "" : " (The re-run did not reproduce the stored verdict exactly.)"));
   } else {
     std::uint64_t job_wrong = 0;
@@ -1223,9 +1240,11 @@ ReportSection worstPart(const CampaignData& c, int worst, const Staging& out) {
             "there is no cycle to draw the GESTALT picture of.",
             static_cast<unsigned long long>(job_wrong)));
   }
-  sec.links("Data:", {{"paths.csv", "data/paths.csv"},
-                      {"maps.csv", "data/maps.csv"},
-                      {"rocks.csv", "data/rocks.csv"}});
+  std::vector<std::pair<std::string, std::string>> data = {{"paths.csv", "data/paths.csv"},
+                                                           {"maps.csv", "data/maps.csv"},
+                                                           {"rocks.csv", "data/rocks.csv"}};
+  if (v) data.emplace_back("diagnostic.json", "data/diagnostic.json");
+  sec.links("Data:", std::move(data));
   return sec;
 }
 
