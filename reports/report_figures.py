@@ -50,7 +50,8 @@ def colours(names):
 
 
 def save(fig, path):
-    fig.savefig(path, dpi=DPI)
+    # "tight": nothing (a label, a legend) is cut at the edges.
+    fig.savefig(path, dpi=DPI, bbox_inches="tight", pad_inches=0.15)
     plt.close(fig)
 
 
@@ -307,7 +308,7 @@ def traverse_maps(data_dir, out):
     n = len(maps)
     cols = min(n, 3)
     lines = (n + cols - 1) // cols
-    fig, axes = plt.subplots(lines, cols, figsize=(6.2 * cols, 6.0 * lines + 0.4), squeeze=False)
+    fig, axes = plt.subplots(lines, cols, figsize=(6.2 * cols, 6.4 * lines + 0.6), squeeze=False)
     for ax in axes.flat[n:]:
         ax.axis("off")
     for ax, m in zip(axes.flat, maps):
@@ -367,10 +368,11 @@ def traverse_maps(data_dir, out):
         ax.grid(True, alpha=0.25)
         ax.set_title("\n".join(textwrap.wrap(m["label"], 56)), fontsize=9)
         ax.legend(loc="best", fontsize=7, framealpha=0.9)
-    fig.suptitle("\n".join(textwrap.wrap("Worst traverse-level trials: golden vs faulty true paths "
-                                         "(filled rocks: taller than obst-height)", 60 * cols)),
-                 fontsize=11)
-    fig.tight_layout()
+    head = textwrap.wrap("Worst traverse-level trials: golden vs faulty true paths "
+                         "(filled rocks: taller than obst-height)", 60 * cols)
+    fig.suptitle("\n".join(head), fontsize=11)
+    # Room for the suptitle above the panels' (wrapped) titles.
+    fig.tight_layout(rect=(0, 0, 1, 1 - (0.035 * len(head) + 0.01) / lines))
     save(fig, out)
 
 
