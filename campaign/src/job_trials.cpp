@@ -67,7 +67,7 @@ bool leavesState(FaultTarget t) {
 }
 
 // [ms] the least CPU budget of a trial's job (FaultArmer::setRunawayCpu).
-constexpr double kRunawayFloorMs = 250;
+constexpr double kRunawayFloorMs = 100;
 
 }  // namespace
 

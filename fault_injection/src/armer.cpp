@@ -222,6 +222,7 @@ bool FaultArmer::armed(int slot) const {
 }
 
 void FaultArmer::setRunawayCpu(std::uint32_t ms) { state_->runaway_cpu_ms = ms; }
+std::uint32_t FaultArmer::runawayCpu() const { return state_->runaway_cpu_ms; }
 
 void FaultArmer::disarm(int slot) {
   const auto it = state_->slots.find(slot);

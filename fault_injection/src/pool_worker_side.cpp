@@ -24,6 +24,13 @@ void PoolWorkerSide::before(int slot, const Fault& f) {
     decided_[&f] = {InjectionStatus::kNotApplied, "the slot has no local worker to trace"};
     return;
   }
+  if (traced && !armed_ && armer_.runawayCpu() > 0) {
+    // Armed too, for the CPU budget only (the agent leaves a traced fault
+    // to ptrace): an upset that sends the job into a loop is then reported
+    // hung at once rather than at the job's host deadline.
+    armed_ = &f;
+    armer_.arm(slot, f);
+  }
   if (f.target == FaultTarget::kRegister) {
     tracers_[&f] = std::make_unique<RegisterInjector>(pid, f);
     return;
@@ -44,6 +51,10 @@ void PoolWorkerSide::before(int slot, const Fault& f) {
 
 std::pair<InjectionStatus, std::string> PoolWorkerSide::after(int slot, const Fault& f,
                                                               const rh_proc::Execution& e) {
+  if (armed_ == &f && (f.target == FaultTarget::kRegister || f.target == FaultTarget::kCode)) {
+    armed_ = nullptr;
+    armer_.takeReport(slot);  // the agent's "not a worker-side target": ptrace's record decides
+  }
   if (const auto it = decided_.find(&f); it != decided_.end()) {
     auto out = std::move(it->second);
     decided_.erase(it);

@@ -73,6 +73,7 @@ class FaultArmer {
   /// The CPU budget [ms] sent with every later kFaultArm (agent.h: the
   /// agent reports an armed job hung that burns it); 0 = none, the default.
   void setRunawayCpu(std::uint32_t ms);
+  std::uint32_t runawayCpu() const;
 
   /// The slot's last report, taken (nullopt when there is none).
   std::optional<FaultReport> takeReport(int slot);

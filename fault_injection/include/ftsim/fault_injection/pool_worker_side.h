@@ -12,6 +12,10 @@
 //   code                                         ptrace POKETEXT into the
 //       worker's text before the job (persists until the worker restarts)
 //
+// With a CPU budget set on the armer (FaultArmer::setRunawayCpu) a register
+// or code fault is armed too, for the budget alone: the agent then reports a
+// job the upset sent into a loop hung at once (agent.h).
+//
 // One arm per job: a second armer fault for the same replica is recorded as
 // not applied (the armer carries one fault per job frame).
 //
