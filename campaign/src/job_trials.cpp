@@ -66,6 +66,20 @@ bool leavesState(FaultTarget t) {
   return t == FaultTarget::kPersistent || t == FaultTarget::kRegister;
 }
 
+// The fields of a cycle record judge() reads of a one-job run, without its
+// jobs.
+CycleRecord judgedFields(const CycleRecord& c) {
+  CycleRecord r;
+  r.cycle = c.cycle;
+  r.chosen = c.chosen;
+  r.command = c.command;
+  r.safe = c.safe;
+  r.state_digest = c.state_digest;
+  r.true_before = c.true_before;
+  r.true_after = c.true_after;
+  return r;
+}
+
 // [ms] the least CPU budget of a trial's job (FaultArmer::setRunawayCpu).
 constexpr double kRunawayFloorMs = 100;
 
@@ -119,6 +133,21 @@ struct JobReplayer::Impl {
     pool->restartWorker(slot);
     ++restarts;
     adopt(slot);
+  }
+
+  // Golden job `at` as the one-cycle, one-job run a trial is judged against
+  // (built once per job: its record holds the job's results).
+  std::map<std::size_t, std::vector<CycleRecord>> golden_views;
+  const std::vector<CycleRecord>& goldenView(std::size_t at) {
+    auto it = golden_views.find(at);
+    if (it == golden_views.end()) {
+      const GoldenJob& job = jobs[at];
+      const CycleRecord& c = golden->records[static_cast<std::size_t>(job.cycle)];
+      std::vector<CycleRecord> v(1, judgedFields(c));
+      v.front().jobs.push_back(c.jobs[static_cast<std::size_t>(job.job)]);
+      it = golden_views.emplace(at, std::move(v)).first;
+    }
+    return it->second;
   }
 
   const nav::MapState& inputMap(std::size_t job) {
@@ -404,21 +433,15 @@ JobTrial JobReplayer::run(const Fault& fault) {
 
   // Judged as a one-cycle, one-job run beside the golden cycle's job (the
   // record's fields judge() reads; its other jobs' results stay behind).
-  CycleRecord g;
-  g.cycle = golden_cycle.cycle;
-  g.chosen = golden_cycle.chosen;
-  g.command = golden_cycle.command;
-  g.safe = golden_cycle.safe;
-  g.state_digest = golden_cycle.state_digest;
-  g.true_before = golden_cycle.true_before;
-  g.true_after = golden_cycle.true_after;
-  CycleRecord f = g;
-  g.jobs = {golden_job};
-  f.jobs = {std::move(jr)};
+  // Records are moved, never copied: a stereo job's holds its results.
+  const std::vector<CycleRecord>& gv = s.goldenView(at);
+  std::vector<CycleRecord> fv(1);
+  CycleRecord& f = fv.front();
+  f = judgedFields(gv.front());
+  f.jobs.push_back(std::move(jr));
   std::vector<fault_injection::Injection> injections = plan.injections();
   for (auto& i : injections)
     if (i.record >= 0) i.record = i.job = 0;
-  const std::vector<CycleRecord> gv{std::move(g)}, fv{std::move(f)};
   fault_injection::RunVerdict v =
       fault_injection::judge({&gv, s.golden->summary}, {&fv, s.golden->summary}, injections);
   JobTrial out;

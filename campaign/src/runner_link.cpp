@@ -1,6 +1,7 @@
 #include "runner_link.h"
 
 #include <poll.h>
+#include <sched.h>
 #include <sys/prctl.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
@@ -77,6 +78,29 @@ ForkedRunners::ForkedRunners(int n, const std::function<void(CoordinatorLink&)>&
   }
 }
 
+namespace {
+
+// Runner `i` and the workers it starts (they inherit the mask) share one CPU
+// of those this process may use, round robin. A runner and its workers
+// take turns — one waits while the other works — so they lose nothing by
+// sharing a CPU, and every hand-over between them stays on it: no wake-up
+// of another CPU, and the job's bytes are still in its cache. Performance
+// only; where the mask cannot be read or set, the kernel places them.
+void pinToCpu(int i) {
+  cpu_set_t allowed;
+  if (::sched_getaffinity(0, sizeof allowed, &allowed) != 0) return;
+  std::vector<int> cpus;
+  for (int c = 0; c < CPU_SETSIZE; ++c)
+    if (CPU_ISSET(c, &allowed)) cpus.push_back(c);
+  if (cpus.size() < 2) return;
+  cpu_set_t one;
+  CPU_ZERO(&one);
+  CPU_SET(cpus[static_cast<std::size_t>(i) % cpus.size()], &one);
+  ::sched_setaffinity(0, sizeof one, &one);
+}
+
+}  // namespace
+
 void ForkedRunners::spawn(int n, pid_t parent, const std::function<void(CoordinatorLink&)>& body) {
   for (int i = 0; i < n; ++i) {
     int sv[2];
@@ -94,6 +118,7 @@ void ForkedRunners::spawn(int n, pid_t parent, const std::function<void(Coordina
       if (::getppid() != parent) ::_exit(1);  // the coordinator died before prctl
       ::close(sv[0]);
       for (const Child& c : children_) ::close(c.fd);
+      pinToCpu(i);
       int code = 0;
       {
         SocketCoordinator link(sv[1]);
