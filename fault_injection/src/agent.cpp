@@ -68,7 +68,13 @@ class RunawayWatch {
     running_ = budget_ms > 0 && start_ns_ >= 0;
     named_ = false;
   }
-  void stop() { running_ = false; }
+  // The job ended after all (a long loop, not an endless one): its thread
+  // takes its name back, or the next job would be reported hung.
+  void stop() {
+    running_ = false;
+    if (named_) setName("ftsim-job");
+    named_ = false;
+  }
   void check() {
     if (!running_ || named_) return;
     const std::int64_t now = cpuNs();
@@ -76,11 +82,14 @@ class RunawayWatch {
     named_ = true;
     spdlog::warn("job thread {} ran away: {} ms of CPU in one job; reporting it hung", tid_,
                  (now - start_ns_) / 1'000'000);
-    std::ofstream comm("/proc/self/task/" + std::to_string(tid_) + "/comm");
-    comm << kHangThreadName;
+    setName(kHangThreadName);
   }
 
  private:
+  void setName(const char* name) const {
+    std::ofstream comm("/proc/self/task/" + std::to_string(tid_) + "/comm");
+    comm << name;
+  }
   // The worker's job thread (named ftsim-job by runWorker).
   static pid_t findJobThread() {
     std::error_code ec;

@@ -416,6 +416,17 @@ TEST(FaultAgent, AnArmedJobThatBurnsItsCpuBudgetIsReportedHungAndRedone) {
                   "its fault injector reports it hung");
 }
 
+TEST(FaultAgent, AJobThatEndsAfterOverrunningItsBudgetTakesItsThreadNameBack) {
+  // No hang check: the master never drops the worker for the name.
+  ArmedPool p(kCoprocFi, ArmedPool::Losses::kAsThePoolSeesThem, fastHeartbeats());
+  p.armer.setRunawayCpu(1);
+  const JobOutcome golden = p.run(bigStereo());
+  EXPECT_EQ(p.runArmed(kBudgetOnly, bigStereo()).body, golden.result.body);
+  // Named hung while it overran, itself again once it ended: the next job
+  // is not reported hung.
+  EXPECT_FALSE(agentReportsHang(p.pool.pid(0)));
+}
+
 TEST(FaultAgent, ACpuBudgetCountsCpuNotWallTime) {
   ArmedPool p(kCoprocFi, ArmedPool::Losses::kAsThePoolSeesThem, fastHeartbeats(),
               [](int, pid_t pid) { return agentReportsHang(pid); });
