@@ -133,11 +133,12 @@ TEST_F(ForkServerTest, ForkedWorkersAreOurChildrenAndServeJobs) {
   ASSERT_TRUE(res);
   EXPECT_EQ(decodeResult(res->payload).body, payload);
   // Ours to signal and to reap, with its real status.
-  ASSERT_EQ(::kill(pid, SIGSEGV), 0);
+  // (SIGTERM: a sanitizer's handler would turn a SIGSEGV into an abort.)
+  ASSERT_EQ(::kill(pid, SIGTERM), 0);
   int st = 0;
   ASSERT_EQ(::waitpid(pid, &st, 0), pid);
   EXPECT_TRUE(WIFSIGNALED(st));
-  EXPECT_EQ(WTERMSIG(st), SIGSEGV);
+  EXPECT_EQ(WTERMSIG(st), SIGTERM);
   children_.clear();
   EXPECT_EQ(server.forks(), 1);
 }
