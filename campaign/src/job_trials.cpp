@@ -99,7 +99,6 @@ struct JobReplayer::Impl {
   std::unique_ptr<rh_proc::MasterRunner> master_runner;
   std::unique_ptr<fault_injection::PoolWorkerSide> worker_side;
   std::vector<pid_t> pids;                          // of each slot's worker trials start from
-  std::map<std::size_t, nav::MapState> input_maps;  // GESTALT jobs' input maps, by job
   std::map<JobKind, std::uint32_t> runaway_cpu_ms;  // CPU budget of a trial's job, by kind
   int restarts = 0;
 
@@ -135,27 +134,7 @@ struct JobReplayer::Impl {
     adopt(slot);
   }
 
-  // Golden job `at` as the one-cycle, one-job run a trial is judged against
-  // (built once per job: its record holds the job's results).
-  std::map<std::size_t, std::vector<CycleRecord>> golden_views;
-  const std::vector<CycleRecord>& goldenView(std::size_t at) {
-    auto it = golden_views.find(at);
-    if (it == golden_views.end()) {
-      const GoldenJob& job = jobs[at];
-      const CycleRecord& c = golden->records[static_cast<std::size_t>(job.cycle)];
-      std::vector<CycleRecord> v(1, judgedFields(c));
-      v.front().jobs.push_back(c.jobs[static_cast<std::size_t>(job.job)]);
-      it = golden_views.emplace(at, std::move(v)).first;
-    }
-    return it->second;
-  }
-
-  const nav::MapState& inputMap(std::size_t job) {
-    auto it = input_maps.find(job);
-    if (it == input_maps.end())
-      it = input_maps.emplace(job, coproc::decodeGestaltJob(*jobs[job].body).map).first;
-    return it->second;
-  }
+  const nav::MapState& inputMap(std::size_t job) const { return jobs[job].gestalt->map; }
 
   // Why the master would refuse the accepted answer ("" = it uses it), as
   // the traverse checks it.
@@ -211,7 +190,7 @@ struct JobReplayer::Impl {
       return same(o);
     }
     const coproc::StereoJobResult r = coproc::decodeStereoResult(accepted);
-    coproc::GestaltJob step = coproc::decodeGestaltJob(*g0->body);
+    coproc::GestaltJob step = *g0->gestalt;
     const std::size_t front_count = step.points.size();
     auto filtered = [&](const std::string& camera, std::uint64_t frame,
                         std::vector<Eigen::Vector3f>& out) {
@@ -240,7 +219,7 @@ struct JobReplayer::Impl {
     if (job.index == 1) {
       if (!filtered(in.traverse.rear_camera, 2 * c + 1, rear)) return std::nullopt;
     } else {
-      const coproc::GestaltJob golden_second = coproc::decodeGestaltJob(*g1->body);
+      const coproc::GestaltJob& golden_second = *g1->gestalt;
       rear.assign(golden_second.points.begin() + static_cast<std::ptrdiff_t>(front_count),
                   golden_second.points.end());
     }
@@ -326,6 +305,14 @@ const std::vector<GoldenJob>& goldenJobs(const ArchitectureParams& arch, const R
   FTSIM_CHECK(
       experiments::modelledRecordText(again) == experiments::modelledRecordText(golden.records),
       "a recorded golden traverse equals the golden run");
+  for (GoldenJob& j : jobs) {
+    if (j.kind == JobKind::kGestalt)
+      j.gestalt = std::make_shared<const coproc::GestaltJob>(coproc::decodeGestaltJob(*j.body));
+    const CycleRecord& c = golden.records[static_cast<std::size_t>(j.cycle)];
+    auto judged = std::make_shared<std::vector<CycleRecord>>(1, judgedFields(c));
+    judged->front().jobs.push_back(c.jobs[static_cast<std::size_t>(j.job)]);
+    j.judged = std::move(judged);
+  }
   return cache.emplace(golden.digest, std::move(jobs)).first->second;
 }
 
@@ -434,7 +421,7 @@ JobTrial JobReplayer::run(const Fault& fault) {
   // Judged as a one-cycle, one-job run beside the golden cycle's job (the
   // record's fields judge() reads; its other jobs' results stay behind).
   // Records are moved, never copied: a stereo job's holds its results.
-  const std::vector<CycleRecord>& gv = s.goldenView(at);
+  const std::vector<CycleRecord>& gv = *job.judged;
   std::vector<CycleRecord> fv(1);
   CycleRecord& f = fv.front();
   f = judgedFields(gv.front());

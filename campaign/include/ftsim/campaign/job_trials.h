@@ -39,6 +39,7 @@
 #include <string>
 #include <vector>
 
+#include "ftsim/coproc/nav_jobs.h"
 #include "ftsim/experiments/fault_run.h"
 #include "ftsim/fault_injection/outcome.h"
 #include "ftsim/rh_proc/mission.h"
@@ -53,12 +54,19 @@ struct GoldenJob {
   int job = 0;    ///< index in the cycle's jobs
   std::shared_ptr<const coproc::Bytes> body;
   rh_proc::Mission::Expectations expectations;  ///< the watchdog's, at its start
+  /// A GESTALT job's body, decoded (null for stereo).
+  std::shared_ptr<const coproc::GestaltJob> gestalt;
+  /// The golden cycle as the one-job run a trial of this job is judged
+  /// against: the fields judge() reads, and this job's record.
+  std::shared_ptr<const std::vector<rh_proc::CycleRecord>> judged;
 };
 
 /// The jobs of `arch`'s golden traverse (the traverse run again with a
-/// recording computer; its records must equal the golden run's), cached per
-/// process by the golden run's input digest like goldenRun itself: compute
-/// them before forking trial runners and every runner shares them.
+/// recording computer; its records must equal the golden run's), with what
+/// trials read of each (decoded GESTALT bodies, the judged golden record),
+/// cached per process by the golden run's input digest like goldenRun
+/// itself: compute them before forking trial runners and every runner
+/// shares them, copy-on-write, instead of building them again.
 const std::vector<GoldenJob>& goldenJobs(const experiments::ArchitectureParams& arch,
                                          const experiments::RunInputs& in);
 
