@@ -66,6 +66,14 @@ bool leavesState(FaultTarget t) {
   return t == FaultTarget::kPersistent || t == FaultTarget::kRegister;
 }
 
+// An upset of a stereo job's input may change its camera models: the
+// pipeline then rectifies them afresh and keeps the maps in a new cache
+// slot, which the worker's next trials would see.
+bool changesKeptMaps(const Fault& f, const GoldenJob& job) {
+  return job.kind == JobKind::kStereo && f.target == FaultTarget::kData &&
+         f.place == fault_injection::DataPlace::kInput;
+}
+
 // The fields of a cycle record judge() reads of a one-job run, without its
 // jobs.
 CycleRecord judgedFields(const CycleRecord& c) {
@@ -98,7 +106,10 @@ struct JobReplayer::Impl {
   std::unique_ptr<rh_proc::PoolRunner> pool_runner;
   std::unique_ptr<rh_proc::MasterRunner> master_runner;
   std::unique_ptr<fault_injection::PoolWorkerSide> worker_side;
-  std::vector<pid_t> pids;                          // of each slot's worker trials start from
+  std::vector<pid_t> pids;  // of each slot's worker trials start from
+  // The slot's worker has run a trial's job since it was forked: its heap
+  // is no longer the zygote's image.
+  std::vector<bool> used;
   std::map<JobKind, std::uint32_t> runaway_cpu_ms;  // CPU budget of a trial's job, by kind
   int restarts = 0;
 
@@ -132,6 +143,16 @@ struct JobReplayer::Impl {
     pool->restartWorker(slot);
     ++restarts;
     adopt(slot);
+    used[static_cast<std::size_t>(slot)] = false;
+  }
+
+  // A code or register upset can make the job read memory no correct job
+  // reads (a corrupted pointer, a changed load), whose contents depend on
+  // every job the worker ran before: such a trial runs on a fresh fork.
+  void freshBefore(const Fault& f) {
+    if (!pool || (f.target != FaultTarget::kCode && f.target != FaultTarget::kRegister)) return;
+    for (int slot = 0; slot < pool->size(); ++slot)
+      if (used[static_cast<std::size_t>(slot)]) restart(slot);
   }
 
   const nav::MapState& inputMap(std::size_t job) const { return jobs[job].gestalt->map; }
@@ -243,7 +264,8 @@ struct JobReplayer::Impl {
     return a.chosen == b.chosen && a.command == b.command && a.safe == b.safe;
   }
 
-  void scrub(const Fault& f, const fault_injection::Injection& injection, JobTrial& out) {
+  void scrub(const Fault& f, const fault_injection::Injection& injection, const GoldenJob& job,
+             JobTrial& out) {
     if (!pool) return;
     for (int slot = 0; slot < pool->size(); ++slot) {
       // An arm whose frame never went (its worker lost first) must not
@@ -254,8 +276,10 @@ struct JobReplayer::Impl {
       const bool hit = injection.slot == slot;
       if (pool->pid(slot) != pids[static_cast<std::size_t>(slot)]) {
         // Lost and replaced during the trial (crash, hang, frame, restart
-        // after a mismatch): already a fresh fork of the warmed zygote.
+        // after a mismatch): a fork of the warmed zygote, which may have
+        // run the job again since.
         adopt(slot);
+        used[static_cast<std::size_t>(slot)] = true;
         out.scrubbed_worker = true;
       } else if (hit && injection.status == fault_injection::InjectionStatus::kApplied &&
                  f.target == FaultTarget::kCode) {
@@ -264,10 +288,13 @@ struct JobReplayer::Impl {
             fault_injection::injectCodeBit(pool->pid(slot), f);
         if (back.status != fault_injection::TraceStatus::kApplied) restart(slot);
         out.scrubbed_worker = true;
-      } else if (hit && leavesState(f.target)) {
+      } else if (hit && (leavesState(f.target) || changesKeptMaps(f, job))) {
         restart(slot);
         out.scrubbed_worker = true;
       }
+      if (hit && pool->pid(slot) == pids[static_cast<std::size_t>(slot)] &&
+          !(leavesState(f.target) || changesKeptMaps(f, job)))
+        used[static_cast<std::size_t>(slot)] = true;
     }
   }
 };
@@ -345,6 +372,7 @@ JobReplayer::JobReplayer(const ArchitectureParams& arch, const RunInputs& in,
   s.pool_runner = std::make_unique<rh_proc::PoolRunner>(*s.pool, arch.master);
   s.worker_side = std::make_unique<fault_injection::PoolWorkerSide>(*s.pool, s.armer);
   s.pids.assign(static_cast<std::size_t>(s.pool->size()), 0);
+  s.used.assign(static_cast<std::size_t>(s.pool->size()), false);
   for (int slot = 0; slot < s.pool->size(); ++slot) s.adopt(slot);
   // A trial's job that burns many times the CPU its kind took in the golden
   // run (host time: only how long the host waits for a runaway loop depends
@@ -389,6 +417,7 @@ JobTrial JobReplayer::run(const Fault& fault) {
                      std::to_string(s.jobs.size()) + " jobs)");
   const auto at = static_cast<std::size_t>(found - s.jobs.data());
   const GoldenJob& job = *found;
+  s.freshBefore(fault);
   const CycleRecord& golden_cycle = s.golden->records[static_cast<std::size_t>(job.cycle)];
   const JobRecord& golden_job = golden_cycle.jobs[static_cast<std::size_t>(job.job)];
 
@@ -448,7 +477,7 @@ JobTrial JobReplayer::run(const Fault& fault) {
     out.arc_as_golden = direct ? *direct : s.arcAsGolden(fault);
   }
   out.job.arc_as_golden = out.arc_as_golden;
-  s.scrub(fault, plan.injections().front(), out);
+  s.scrub(fault, plan.injections().front(), job, out);
   return out;
 }
 

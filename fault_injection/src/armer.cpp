@@ -139,10 +139,12 @@ class ArmedChannel final : public coproc::ChannelWrapper {
       if (parts) frame = coproc::encodeFrame(MessageType::kJob, job_id, *parts);
       const std::string where =
           flipFrameBit(frame, f.bit % (static_cast<std::uint64_t>(frame.size()) * 8), 0);
-      s.report =
-          FaultReport{true, "flipped " + where + " of the frame of job " + std::to_string(job_id) +
-                                " to the worker (" + std::to_string(frame.size()) + " bytes)"};
-      spdlog::debug("worker {}: {}", slot_, s.report->detail);
+      // The report leaves the dispatch id out: it counts this pool's
+      // dispatches, so it would make a recorded result depend on what ran
+      // before it.
+      s.report = FaultReport{true, "flipped " + where + " of the job frame to the worker (" +
+                                       std::to_string(frame.size()) + " bytes)"};
+      spdlog::debug("worker {}: {} (job {})", slot_, s.report->detail, job_id);
       return inner().sendEncoded(std::move(frame));
     }
     if (f.target == FaultTarget::kFrame)
@@ -181,10 +183,9 @@ class ArmedChannel final : public coproc::ChannelWrapper {
       frame_bytes = coproc::kHeaderSize + header->payload_len;
       where = flipFrameBit(bytes, *rf.payload_bit, coproc::kHeaderSize);
     }
-    s.report = FaultReport{true, "flipped " + where + " of the result frame of job " +
-                                     std::to_string(rf.job_id) + " to the master (" +
+    s.report = FaultReport{true, "flipped " + where + " of the result frame to the master (" +
                                      std::to_string(frame_bytes) + " bytes)"};
-    spdlog::debug("{}", s.report->detail);
+    spdlog::debug("{} (job {})", s.report->detail, rf.job_id);
     s.result_flip.reset();
   }
 

@@ -469,13 +469,14 @@ TEST(FrameArms, AJobFrameBitIsCaughtByTheWorkersCrc) {
   expectFrameFlipCaught(
       "target=frame,direction=to-worker,bit=" + std::to_string((24 + 100) * 8 + 3),
       LossCause::kExited, "exited with status 3",
-      "flipped bit 3 of byte 124 (payload byte 100) of the frame of job");
+      "flipped bit 3 of byte 124 (payload byte 100) of the job frame to the worker");
 }
 
 TEST(FrameArms, AResultFrameBitIsCaughtByTheMastersCrc) {
-  expectFrameFlipCaught("target=frame,direction=to-master,bit=" + std::to_string((24 + 40) * 8 + 6),
-                        LossCause::kBadFrame, "payload CRC mismatch",
-                        "flipped bit 6 of byte 64 (payload byte 40) of the result frame of job");
+  expectFrameFlipCaught(
+      "target=frame,direction=to-master,bit=" + std::to_string((24 + 40) * 8 + 6),
+      LossCause::kBadFrame, "payload CRC mismatch",
+      "flipped bit 6 of byte 64 (payload byte 40) of the result frame to the master");
 }
 
 TEST(FrameArms, AResultHeaderBitFailsTheHeaderCheck) {
