@@ -26,11 +26,14 @@
 // front-pair and first rear-pair stereo jobs: every worker starts with both
 // pairs' rectification maps, in the cache slots a golden-run worker holds
 // them in, and a restart costs a fork (a few ms), not an exec and a warm-up
-// (about 100 ms). After a trial whose fault may have left something behind
-// in the worker (state it keeps, registers) the worker is restarted; a
-// flipped code bit is flipped back. Crashes, hangs and frame faults lose
-// the worker anyway (the pool replaces it, from the same fork server).
-// Data upsets are transient: the job's buffers are its own.
+// (about 100 ms). A code or register trial runs on a fresh fork: a
+// corrupted load or pointer reads memory whose contents depend on every job
+// the worker ran before. After a trial whose fault may have left something
+// behind in the worker (state it keeps, registers, new cached maps from a
+// stereo input upset) the worker is restarted; a flipped code bit is
+// flipped back. Crashes, hangs and frame faults lose the worker anyway (the
+// pool replaces it, from the same fork server). Data upsets are transient:
+// the job's buffers are its own.
 //
 // Single-threaded; one JobReplayer per architecture per process.
 #pragma once
