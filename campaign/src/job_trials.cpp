@@ -61,7 +61,8 @@ class RecordingComputer : public rh_proc::JobComputer {
 };
 
 // Targets whose upset may stay behind in the worker after its job: the
-// state it keeps, a register (any memory it pointed at), its code.
+// state it keeps, a register (any memory it pointed at). (A code bit is
+// flipped back instead.)
 bool leavesState(FaultTarget t) {
   return t == FaultTarget::kPersistent || t == FaultTarget::kRegister;
 }
@@ -274,27 +275,32 @@ struct JobReplayer::Impl {
       // The slot of the replica the fault hit (the only one that really ran
       // unless a restart or a retry on a restarted slot ran others afresh).
       const bool hit = injection.slot == slot;
-      if (pool->pid(slot) != pids[static_cast<std::size_t>(slot)]) {
+      const auto i = static_cast<std::size_t>(slot);
+      if (pool->pid(slot) != pids[i]) {
         // Lost and replaced during the trial (crash, hang, frame, restart
         // after a mismatch): a fork of the warmed zygote, which may have
         // run the job again since.
         adopt(slot);
-        used[static_cast<std::size_t>(slot)] = true;
+        used[i] = true;
         out.scrubbed_worker = true;
-      } else if (hit && injection.status == fault_injection::InjectionStatus::kApplied &&
+      } else if (!hit) {
+        continue;
+      } else if (injection.status == fault_injection::InjectionStatus::kApplied &&
                  f.target == FaultTarget::kCode) {
         // The same bit flipped again: the code as it was.
         const fault_injection::CodeInjection back =
             fault_injection::injectCodeBit(pool->pid(slot), f);
-        if (back.status != fault_injection::TraceStatus::kApplied) restart(slot);
+        if (back.status == fault_injection::TraceStatus::kApplied)
+          used[i] = true;
+        else
+          restart(slot);
         out.scrubbed_worker = true;
-      } else if (hit && (leavesState(f.target) || changesKeptMaps(f, job))) {
+      } else if (leavesState(f.target) || changesKeptMaps(f, job)) {
         restart(slot);
         out.scrubbed_worker = true;
+      } else {
+        used[i] = true;  // it ran the job
       }
-      if (hit && pool->pid(slot) == pids[static_cast<std::size_t>(slot)] &&
-          !(leavesState(f.target) || changesKeptMaps(f, job)))
-        used[static_cast<std::size_t>(slot)] = true;
     }
   }
 };

@@ -146,7 +146,6 @@ int runForkServer(int fd, const StageProbes& probes, const ForkedWorkerMain& wor
     std::uint64_t len = 0;
     if (!readFull(fd, &len, sizeof len)) return kWorkerExitOk;  // the master closed it
     if (len < 1 || len > (std::uint64_t{1} << 32)) return kWorkerExitProtocol;
-    std::uint8_t op = 0;
     std::span<std::uint8_t> request;
     Bytes warm_bytes;  // left empty (no allocation) unless this is a warm-up
     if (len <= g_request.size()) {
@@ -157,7 +156,7 @@ int runForkServer(int fd, const StageProbes& probes, const ForkedWorkerMain& wor
       if (!readFull(fd, warm_bytes.data(), len)) return kWorkerExitOk;
       request = warm_bytes;
     }
-    op = request[0];
+    const std::uint8_t op = request[0];
     if (op == static_cast<std::uint8_t>(Op::kWarm)) {
       if (forked) {
         reply(fd, false, 0, "warm-up after a fork: forked workers would differ");
@@ -173,7 +172,7 @@ int runForkServer(int fd, const StageProbes& probes, const ForkedWorkerMain& wor
           reply(fd, false, 0, ("warm-up job failed: " + r.error).c_str());
           continue;
         }
-      } catch (const DecodeError& e) {
+      } catch (const DecodeError&) {
         return kWorkerExitProtocol;
       }
       reply(fd, true, 0, "");

@@ -18,6 +18,7 @@
 #include "ftsim/base/errors.h"
 #include "ftsim/base/param_yaml.h"
 #include "ftsim/coproc/channel.h"
+#include "ftsim/fault_injection/ptrace_target.h"
 
 namespace ftsim::fault_injection {
 namespace {
@@ -62,7 +63,7 @@ class RunawayWatch {
  public:
   // On the I/O thread, as the armed job is handed to the job thread.
   void start(std::uint32_t budget_ms) {
-    if (tid_ == 0) tid_ = findJobThread();
+    if (tid_ == 0) tid_ = jobThreadOf(::getpid());
     budget_ns_ = static_cast<std::int64_t>(budget_ms) * 1'000'000;
     start_ns_ = cpuNs();
     running_ = budget_ms > 0 && start_ns_ >= 0;
@@ -72,7 +73,7 @@ class RunawayWatch {
   // takes its name back, or the next job would be reported hung.
   void stop() {
     running_ = false;
-    if (named_) setName("ftsim-job");
+    if (named_) setName(kJobThreadName);
     named_ = false;
   }
   void check() {
@@ -86,20 +87,9 @@ class RunawayWatch {
   }
 
  private:
-  void setName(const char* name) const {
+  void setName(std::string_view name) const {
     std::ofstream comm("/proc/self/task/" + std::to_string(tid_) + "/comm");
     comm << name;
-  }
-  // The worker's job thread (named ftsim-job by runWorker).
-  static pid_t findJobThread() {
-    std::error_code ec;
-    for (const auto& t : std::filesystem::directory_iterator("/proc/self/task", ec)) {
-      std::ifstream comm(t.path() / "comm");
-      std::string name;
-      if (std::getline(comm, name) && name == "ftsim-job")
-        return static_cast<pid_t>(std::stol(t.path().filename().string()));
-    }
-    return 0;
   }
   // [ns] CPU time the job thread has run: schedstat's first field, or (a
   // kernel without schedstats) utime + stime of its stat; -1 when neither
